@@ -104,6 +104,37 @@ FBS__INLINE void combine(size_t n, double complex *y, const double complex *a, s
     }
 }
 
+/* sum_j z[j] x[j] over n terms: the vector part in four partial sums per
+ * lane pair, then the rest in order. */
+FBS__INLINE double complex dot(size_t n, const double complex *z, const double complex *x)
+{
+    size_t j = 0;
+    double re = 0.0, im = 0.0;
+#if FBS__CPL_X86
+    const v8i sw = {1, 0, 3, 2, 5, 4, 7, 6};
+    v8d a = {0}, b = {0};
+    for (; j + 4 <= n; j += 4) {
+        v8d xv, zv;
+        memcpy(&xv, x + j, sizeof xv);
+        memcpy(&zv, z + j, sizeof zv);
+        a += xv * zv;
+        b += xv * __builtin_shuffle(zv, sw);
+    }
+    /* (re, im) pairs of the four partial sums, then their sum */
+    v8d d = a - __builtin_shuffle(a, sw), e = b + __builtin_shuffle(b, sw);
+    v8d v = __builtin_shuffle(d, e, (v8i){0, 9, 2, 11, 4, 13, 6, 15});
+    v += __builtin_shuffle(v, (v8i){4, 5, 6, 7, 0, 1, 2, 3});
+    v += __builtin_shuffle(v, (v8i){2, 3, 0, 1, 6, 7, 4, 5});
+    re = v[0];
+    im = v[1];
+#endif
+    for (; j < n; j++) {
+        re += creal(x[j]) * creal(z[j]) - cimag(x[j]) * cimag(z[j]);
+        im += creal(x[j]) * cimag(z[j]) + cimag(x[j]) * creal(z[j]);
+    }
+    return CMPLX(re, im);
+}
+
 FBS__INLINE void swap_rows(double complex *x, size_t ldx, size_t n, size_t i, size_t p)
 {
     double complex *a = x + i * ldx, *b = x + p * ldx;
@@ -179,8 +210,24 @@ FBS__CLONES int fbs__cpl_lu(size_t m, double complex *a, lapack_int *ipiv, doubl
         for (size_t c = j + 1; c < m; c++) {
             double complex *cc = a + c * m;
             double ur = creal(cc[j]), ui = cimag(cc[j]);
-#pragma omp simd
-            for (size_t i = j + 1; i < m; i++) {
+            size_t i = j + 1;
+#if FBS__CPL_X86
+            const v8d alt = {-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0};
+            const v8i sw = {1, 0, 3, 2, 5, 4, 7, 6};
+            v8d vr = {0}, vi = {0};
+            vr += ur;
+            vi += ui;
+            vi *= alt;
+            for (; i + 4 <= m; i += 4) {
+                v8d l, x;
+                memcpy(&l, cj + i, sizeof l);
+                memcpy(&x, cc + i, sizeof x);
+                x -= l * vr;
+                x -= __builtin_shuffle(l, sw) * vi;
+                memcpy(cc + i, &x, sizeof x);
+            }
+#endif
+            for (; i < m; i++) {
                 double lr = creal(cj[i]), li = cimag(cj[i]);
                 double xr = creal(cc[i]), xi = cimag(cc[i]);
                 xr -= lr * ur;
@@ -198,33 +245,24 @@ FBS__CLONES void fbs__cpl_dots(size_t np, size_t n, const double complex *z, con
                                const size_t *col_off, size_t first, const size_t *cols, size_t count,
                                const size_t *pidx, double complex f, double complex *out)
 {
-    for (size_t c = 0; c < count; c++) {
-        const double complex *col = base + col_off[c], *x = col + first;
-        double complex *o = out + cols[c] * np;
+    size_t c = 0;
+    /* two columns at a time: independent sums keep more in flight */
+    for (; c + 2 <= count; c += 2) {
+        const double complex *c0 = base + col_off[c], *c1 = base + col_off[c + 1];
+        double complex *o0 = out + cols[c] * np, *o1 = out + cols[c + 1] * np;
         for (size_t p = 0; p < np; p++) {
-            const double complex *zp = z + p * n;
-            size_t j = 0;
-            double re = 0.0, im = 0.0;
-#if FBS__CPL_X86
-            const v8i sw = {1, 0, 3, 2, 5, 4, 7, 6};
-            v8d a = {0}, b = {0};
-            for (; j + 4 <= n; j += 4) {
-                v8d xv, zv;
-                memcpy(&xv, x + j, sizeof xv);
-                memcpy(&zv, zp + j, sizeof zv);
-                a += xv * zv;
-                b += xv * __builtin_shuffle(zv, sw);
-            }
-            re = ((a[0] - a[1]) + (a[2] - a[3])) + ((a[4] - a[5]) + (a[6] - a[7]));
-            im = ((b[0] + b[1]) + (b[2] + b[3])) + ((b[4] + b[5]) + (b[6] + b[7]));
-#endif
-            for (; j < n; j++) {
-                re += creal(x[j]) * creal(zp[j]) - cimag(x[j]) * cimag(zp[j]);
-                im += creal(x[j]) * cimag(zp[j]) + cimag(x[j]) * creal(zp[j]);
-            }
-            double complex y = pidx[p] == (size_t)-1 ? 0.0 : cm(f, col[pidx[p]]);
-            o[p] = y - CMPLX(re, im);
+            double complex s0 = dot(n, z + p * n, c0 + first), s1 = dot(n, z + p * n, c1 + first);
+            double complex y0 = pidx[p] == (size_t)-1 ? 0.0 : cm(f, c0[pidx[p]]);
+            double complex y1 = pidx[p] == (size_t)-1 ? 0.0 : cm(f, c1[pidx[p]]);
+            o0[p] = y0 - s0;
+            o1[p] = y1 - s1;
         }
+    }
+    for (; c < count; c++) {
+        const double complex *c0 = base + col_off[c];
+        double complex *o0 = out + cols[c] * np;
+        for (size_t p = 0; p < np; p++)
+            o0[p] = (pidx[p] == (size_t)-1 ? 0.0 : cm(f, c0[pidx[p]])) - dot(n, z + p * n, c0 + first);
     }
 }
 

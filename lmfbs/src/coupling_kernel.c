@@ -59,6 +59,77 @@ FBS__INLINE void combine(size_t n, double complex *y, const double complex *a, s
 #if FBS__CPL_X86
     const v8d alt = {-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0};
     const v8i sw = {1, 0, 3, 2, 5, 4, 7, 6};
+    /* 16 entries at a time: one broadcast of each coefficient for four
+     * vectors */
+    for (; j + 16 <= n; j += 16) {
+        v8d y0, y1, y2, y3;
+        memcpy(&y0, y + j, sizeof y0);
+        memcpy(&y1, y + j + 4, sizeof y1);
+        memcpy(&y2, y + j + 8, sizeof y2);
+        memcpy(&y3, y + j + 12, sizeof y3);
+        for (size_t c = 0; c < nc; c++) {
+            double complex ac = a[c * as];
+            v8d ar = {0}, ai = {0}, x0, x1, x2, x3;
+            ar += creal(ac);
+            ai += cimag(ac);
+            ai *= alt;
+            const double complex *xc = x + c * ldx + j;
+            memcpy(&x0, xc, sizeof x0);
+            memcpy(&x1, xc + 4, sizeof x1);
+            memcpy(&x2, xc + 8, sizeof x2);
+            memcpy(&x3, xc + 12, sizeof x3);
+            y0 -= x0 * ar;
+            y0 -= __builtin_shuffle(x0, sw) * ai;
+            y1 -= x1 * ar;
+            y1 -= __builtin_shuffle(x1, sw) * ai;
+            y2 -= x2 * ar;
+            y2 -= __builtin_shuffle(x2, sw) * ai;
+            y3 -= x3 * ar;
+            y3 -= __builtin_shuffle(x3, sw) * ai;
+        }
+        if (scale) {
+            v8d sr = {0}, si = {0};
+            sr += creal(s);
+            si += cimag(s);
+            si *= alt;
+            y0 = y0 * sr + __builtin_shuffle(y0, sw) * si;
+            y1 = y1 * sr + __builtin_shuffle(y1, sw) * si;
+            y2 = y2 * sr + __builtin_shuffle(y2, sw) * si;
+            y3 = y3 * sr + __builtin_shuffle(y3, sw) * si;
+        }
+        memcpy(y + j, &y0, sizeof y0);
+        memcpy(y + j + 4, &y1, sizeof y1);
+        memcpy(y + j + 8, &y2, sizeof y2);
+        memcpy(y + j + 12, &y3, sizeof y3);
+    }
+    for (; j + 8 <= n; j += 8) {
+        v8d y0, y1;
+        memcpy(&y0, y + j, sizeof y0);
+        memcpy(&y1, y + j + 4, sizeof y1);
+        for (size_t c = 0; c < nc; c++) {
+            double complex ac = a[c * as];
+            v8d ar = {0}, ai = {0}, x0, x1;
+            ar += creal(ac);
+            ai += cimag(ac);
+            ai *= alt;
+            memcpy(&x0, x + c * ldx + j, sizeof x0);
+            memcpy(&x1, x + c * ldx + j + 4, sizeof x1);
+            y0 -= x0 * ar;
+            y0 -= __builtin_shuffle(x0, sw) * ai;
+            y1 -= x1 * ar;
+            y1 -= __builtin_shuffle(x1, sw) * ai;
+        }
+        if (scale) {
+            v8d sr = {0}, si = {0};
+            sr += creal(s);
+            si += cimag(s);
+            si *= alt;
+            y0 = y0 * sr + __builtin_shuffle(y0, sw) * si;
+            y1 = y1 * sr + __builtin_shuffle(y1, sw) * si;
+        }
+        memcpy(y + j, &y0, sizeof y0);
+        memcpy(y + j + 4, &y1, sizeof y1);
+    }
     for (; j + 4 <= n; j += 4) {
         v8d y0;
         memcpy(&y0, y + j, sizeof y0);
@@ -325,8 +396,10 @@ FBS__AVX512 void st8(double complex *p, v8d v)
 
 /* A tile of NV vectors (4 NV rows from i) by NC columns from q. */
 FBS__AVX512 void tile(const int NV, const int NC, size_t i, size_t q, size_t k, const double complex *l, size_t ldl,
-                      const double complex *r, size_t sr, size_t sq, double complex *out, size_t ldo)
+                      const double complex *r, size_t sr, size_t sq, double complex *out, size_t ldo, v8i *bad)
 {
+    const v8i em = {0x7ff0000000000000LL, 0x7ff0000000000000LL, 0x7ff0000000000000LL, 0x7ff0000000000000LL,
+                    0x7ff0000000000000LL, 0x7ff0000000000000LL, 0x7ff0000000000000LL, 0x7ff0000000000000LL};
     const v8i s = {1, 0, 3, 2, 5, 4, 7, 6};
     const v8d alt = {-1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0};
     v8d acc[4][5];
@@ -357,29 +430,34 @@ FBS__AVX512 void tile(const int NV, const int NC, size_t i, size_t q, size_t k, 
 #pragma GCC unroll 4
     for (int c = 0; c < NC; c++)
 #pragma GCC unroll 5
-        for (int v = 0; v < NV; v++)
+        for (int v = 0; v < NV; v++) {
+            /* Inf and NaN: all exponent bits set */
+            *bad |= ((v8i)acc[c][v] & em) == em;
             st8(out + i + 4 * (size_t)v + (q + (size_t)c) * ldo, acc[c][v]);
+        }
 }
 
-__attribute__((target("avx512f"))) static void update_avx512(size_t np, size_t nq, size_t k,
-                                                             const double complex *l, size_t ldl,
-                                                             const double complex *r, size_t sr, size_t sq,
-                                                             double complex *out, size_t ldo)
+__attribute__((target("avx512f"))) static int update_avx512(size_t np, size_t nq, size_t k,
+                                                            const double complex *l, size_t ldl,
+                                                            const double complex *r, size_t sr, size_t sq,
+                                                            double complex *out, size_t ldo)
 {
     size_t nv = np / 4, q = 0;
+    v8i bad = {0};
+    int finite = 1;
     for (; q + 4 <= nq; q += 4) {
         size_t v = 0;
         for (; v + 5 <= nv; v += 5)
-            tile(5, 4, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo);
+            tile(5, 4, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo, &bad);
         for (; v < nv; v++)
-            tile(1, 4, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo);
+            tile(1, 4, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo, &bad);
     }
     for (; q < nq; q++) {
         size_t v = 0;
         for (; v + 5 <= nv; v += 5)
-            tile(5, 1, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo);
+            tile(5, 1, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo, &bad);
         for (; v < nv; v++)
-            tile(1, 1, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo);
+            tile(1, 1, 4 * v, q, k, l, ldl, r, sr, sq, out, ldo, &bad);
     }
     /* The remaining rows with the operations of one vector lane. */
     for (size_t c = 0; c < nq; c++)
@@ -394,7 +472,11 @@ __attribute__((target("avx512f"))) static void update_avx512(size_t np, size_t n
                 vi -= lr * wi;
             }
             out[i + c * ldo] = CMPLX(vr, vi);
+            finite &= isfinite(vr) && isfinite(vi);
         }
+    for (int j = 0; j < 8; j++)
+        finite &= bad[j] == 0;
+    return finite;
 }
 #undef FBS__AVX512
 #pragma GCC pop_options
@@ -466,14 +548,17 @@ int fbs__cpl_update_is_vector(void)
 #endif
 }
 
-void fbs__cpl_update(size_t np, size_t nq, size_t k, const double complex *l, size_t ldl, const double complex *r,
-                     size_t sr, size_t sq, double complex *out, size_t ldo)
+int fbs__cpl_update(size_t np, size_t nq, size_t k, const double complex *l, size_t ldl, const double complex *r,
+                    size_t sr, size_t sq, double complex *out, size_t ldo)
 {
 #if FBS__CPL_X86
-    if (__builtin_cpu_supports("avx512f")) {
-        update_avx512(np, nq, k, l, ldl, r, sr, sq, out, ldo);
-        return;
-    }
+    if (__builtin_cpu_supports("avx512f"))
+        return update_avx512(np, nq, k, l, ldl, r, sr, sq, out, ldo);
 #endif
     update_scalar(0, np, 0, nq, k, l, ldl, r, sr, sq, out, ldo);
+    int finite = 1;
+    for (size_t q = 0; q < nq; q++)
+        for (size_t i = 0; i < np; i++)
+            finite &= isfinite(creal(out[i + q * ldo])) && isfinite(cimag(out[i + q * ldo]));
+    return finite;
 }

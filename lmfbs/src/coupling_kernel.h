@@ -43,9 +43,10 @@ double fbs__cpl_norm1(size_t m, size_t n, const double complex *a, size_t lda, i
 
 /* out (np x nq, ld ldo) -= L R with L (np x k, ld ldl) and R(r, q) at
  * r[r * sr + q * sq]. Each entry of out is a sum over r = 0 .. k-1 in
- * order, whatever the shape, so the value of an entry does not depend on
- * how the block is cut into tiles. */
-void fbs__cpl_update(size_t np, size_t nq, size_t k, const double complex *l, size_t ldl, const double complex *r,
+ * order with the same operations wherever it falls (vector lane or
+ * remaining row), so its value does not depend on the block's shape.
+ * Returns nonzero when every entry of the result is finite. */
+int fbs__cpl_update(size_t np, size_t nq, size_t k, const double complex *l, size_t ldl, const double complex *r,
                      size_t sr, size_t sq, double complex *out, size_t ldo);
 
 /* Nonzero when fbs__cpl_update runs on wide vector units on this machine;

@@ -844,22 +844,24 @@ static fbs_status svd_inverse(const plan *pl, ws *w, line_out *lo)
 }
 
 /* out (nP x nQ, ld nP) -= L R with L (nP x k, ld nP) and R(r, q) at
- * R[r * sr + q * sq] (sr == 1 or sq == 1). */
+ * R[r * sr + q * sq] (sr == 1 or sq == 1); FBS_ERR_RANGE when a result
+ * is not finite. */
 static fbs_status final_update(const plan *pl, const double complex *L, const double complex *R, size_t sr, size_t sq,
                                size_t k, double complex *out)
 {
     size_t nP = pl->nP, nQ = pl->nQ;
-    if (pl->vector) {
-        fbs__cpl_update(nP, nQ, k, L, nP, R, sr, sq, out, nP);
-        return FBS_OK;
-    }
+    if (pl->vector)
+        return fbs__cpl_update(nP, nQ, k, L, nP, R, sr, sq, out, nP) ? FBS_OK : FBS_ERR_RANGE;
     int rt = sr != 1; /* R stored as nQ x k */
     size_t ldr = rt ? sr : sq;
+    fbs_status st;
     if (nQ == 1)
-        return fbs__zgemv(CblasNoTrans, nP, k, -1.0, L, nP, R, sr, 1.0, out, 1);
-    if (nP == 1)
-        return fbs__zgemv(rt ? CblasNoTrans : CblasTrans, rt ? nQ : k, rt ? k : nQ, -1.0, R, ldr, L, 1, 1.0, out, 1);
-    return fbs__zgemm(CblasNoTrans, rt ? CblasTrans : CblasNoTrans, nP, nQ, k, -1.0, L, nP, R, ldr, 1.0, out, nP);
+        st = fbs__zgemv(CblasNoTrans, nP, k, -1.0, L, nP, R, sr, 1.0, out, 1);
+    else if (nP == 1)
+        st = fbs__zgemv(rt ? CblasNoTrans : CblasTrans, rt ? nQ : k, rt ? k : nQ, -1.0, R, ldr, L, 1, 1.0, out, 1);
+    else
+        st = fbs__zgemm(CblasNoTrans, rt ? CblasTrans : CblasNoTrans, nP, nQ, k, -1.0, L, nP, R, ldr, 1.0, out, nP);
+    return st ? st : all_finite(out, nP * nQ) ? FBS_OK : FBS_ERR_RANGE;
 }
 
 /* out (nP x nQ) -= Z (B_u Y)[:,Q] with Z (nP x mu, ld nP), reading each
@@ -1026,10 +1028,9 @@ static fbs_status run_line(const plan *pl, ws *w, size_t k, double complex *out,
             kk = mf;
         }
     }
-    if (fused)
-        fused_update(pl, w, L, out);
-    else if ((st = final_update(pl, L, R, sr, sq, kk, out)))
-        return st;
+    if (!fused)
+        return final_update(pl, L, R, sr, sq, kk, out);
+    fused_update(pl, w, L, out);
     return all_finite(out, nP * nQ) ? FBS_OK : FBS_ERR_RANGE;
 }
 

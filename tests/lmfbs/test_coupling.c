@@ -486,3 +486,142 @@ FBS_TEST(threads_do_not_change_bits)
     fbs_frfset_destroy(b);
     fbs_ctx_destroy(ctx);
 }
+
+/* The per-line kernels' paths against the dense formula: interface rows
+ * consecutive in A and B (dot products over them) and scattered in C
+ * (entry by entry), a substructure without interface (D, gathered only),
+ * weights, a removed part, a ground, the result in mobility (complex
+ * column factors); 23 outputs (vector tiles plus remaining rows and
+ * columns in the full block); 1 to 5 requested rows with every input
+ * (few-row update, then the left-hand evaluation); and the exact
+ * condition number against the dense interface matrix. */
+FBS_TEST(interface_kernels_match_dense_formula)
+{
+    enum { K = 5 };
+    fbs_ctx *ctx = new_ctx();
+    double f[K];
+    lm_axis(f, K, 1.5, 8.0);
+    lm_rng r = {23u};
+    size_t n[4] = {7, 9, 5, 2};
+    const char *pre[4] = {"a", "b", "c", "d"}, *names[4] = {"A", "B", "C", "D"};
+    int sign[4] = {1, 1, -1, 1};
+    fbs_frfset *sets[4];
+    dense_problem d;
+    memset(&d, 0, sizeof d);
+    d.n_sub = 4;
+    fbs_coupling *c = NULL;
+    REQUIRE_OK(ctx, fbs_coupling_create(ctx, &c));
+    for (size_t s = 0; s < 4; s++) {
+        sets[s] = lm_random_set(ctx, &r, K, n[s], pre[s], 0, f);
+        REQUIRE(sets[s]);
+        d.off[s] = d.n_tot;
+        d.n[s] = n[s];
+        d.n_tot += n[s];
+        d.sign[s] = sign[s];
+        REQUIRE_OK(ctx, fbs_coupling_add(ctx, c, names[s], sets[s], sign[s], NULL));
+    }
+    struct {
+        size_t a, ia, b, ib;
+        double w;
+    } rows[] = {{0, 2, 1, 0, 1.0}, {0, 3, 1, 1, 2.0},  {0, 4, 1, 2, 0.5},
+                {0, 5, 1, 3, 1.0}, {0, 6, 2, 1, 1.5}, {2, 3, (size_t)-1, 0, 1.0}};
+    for (size_t q = 0; q < 6; q++) {
+        char la[16], lb[16];
+        snprintf(la, sizeof la, "%s%zu:z", pre[rows[q].a], rows[q].ia);
+        d.Bu[q][d.off[rows[q].a] + rows[q].ia] = d.Bf[q][d.off[rows[q].a] + rows[q].ia] = rows[q].w;
+        if (rows[q].b == (size_t)-1) {
+            REQUIRE_OK(ctx, fbs_coupling_ground(ctx, c, rows[q].a, la, FBS_ROW_BOTH, rows[q].w));
+            continue;
+        }
+        snprintf(lb, sizeof lb, "%s%zu:z", pre[rows[q].b], rows[q].ib);
+        d.Bu[q][d.off[rows[q].b] + rows[q].ib] = d.Bf[q][d.off[rows[q].b] + rows[q].ib] = -rows[q].w;
+        REQUIRE_OK(ctx, fbs_coupling_pair(ctx, c, rows[q].a, la, rows[q].b, lb, FBS_ROW_BOTH, rows[q].w));
+    }
+    d.mu = d.mf = 6;
+    const char *labels[23];
+    char buf[23][16];
+    size_t nl = 0;
+    for (size_t s = 0; s < 4; s++)
+        for (size_t i = 0; i < n[s]; i++) {
+            snprintf(buf[nl], sizeof buf[nl], "%s/%s%zu:z", names[s], pre[s], i);
+            labels[nl] = buf[nl];
+            nl++;
+        }
+    REQUIRE(nl == 23);
+    fbs_coupling_options o;
+    fbs_coupling_options_default(&o);
+    o.quantity = FBS_MOBILITY;
+    double complex truth[K][23 * 23];
+    double cond_truth[K];
+    for (size_t k = 0; k < K; k++) {
+        dense_couple(&d, (const fbs_frfset *const *)sets, k, truth[k]);
+        for (size_t e = 0; e < 23 * 23; e++)
+            truth[k][e] *= CMPLX(0.0, 2.0 * M_PI * f[k]);
+        /* exact 1-norm condition number of the interface matrix */
+        double complex Y[23 * 23] = {0}, M[36] = {0}, Mi[36];
+        for (size_t s = 0; s < 4; s++) {
+            const double complex *l = fbs_frfset_line_const(sets[s], k);
+            for (size_t j = 0; j < n[s]; j++)
+                for (size_t i = 0; i < n[s]; i++)
+                    Y[d.off[s] + i + (d.off[s] + j) * 23] = sign[s] * l[i + j * n[s]];
+        }
+        for (size_t a = 0; a < 6; a++)
+            for (size_t b = 0; b < 6; b++)
+                for (size_t i = 0; i < 23; i++)
+                    for (size_t j = 0; j < 23; j++)
+                        M[a + b * 6] += d.Bu[a][i] * Y[i + j * 23] * d.Bf[b][j];
+        lm_inv_dense(6, M, Mi);
+        double nm = 0, ni = 0;
+        for (size_t j = 0; j < 6; j++) {
+            double sm = 0, si = 0;
+            for (size_t i = 0; i < 6; i++) {
+                sm += cabs(M[i + j * 6]);
+                si += cabs(Mi[i + j * 6]);
+            }
+            nm = fmax(nm, sm);
+            ni = fmax(ni, si);
+        }
+        cond_truth[k] = nm * ni;
+    }
+    fbs_frfset *full = NULL;
+    REQUIRE_OK(ctx, fbs_coupling_compute(ctx, c, labels, nl, labels, nl, &o, &full));
+    double worst = 0, wc = 0;
+    for (size_t k = 0; k < K; k++) {
+        worst = fmax(worst, lm_maxrel(fbs_frfset_line_const(full, k), truth[k], nl * nl));
+        wc = fmax(wc, fabs(fbs_frfset_diagnostic(full, "interface_condition")[k] / cond_truth[k] - 1.0));
+    }
+    printf("kernels, full 23 x 23 block vs dense formula: %.3g; condition number vs dense: %.3g\n", worst, wc);
+    CHECK(worst < 1e-12);
+    CHECK(wc < 1e-10);
+    /* 1 .. 5 requested rows (from A, B, C and D), every input */
+    const size_t pick[5] = {0, 9, 18, 21, 4}; /* a0, b2, c2, d0, a4 */
+    for (size_t np = 1; np <= 5; np++) {
+        const char *want[5];
+        for (size_t p = 0; p < np; p++)
+            want[p] = labels[pick[p]];
+        fbs_frfset *few = NULL, *few1 = NULL;
+        REQUIRE_OK(ctx, fbs_coupling_compute(ctx, c, want, np, labels, nl, &o, &few));
+        double w = 0;
+        for (size_t k = 0; k < K; k++)
+            for (size_t p = 0; p < np; p++)
+                for (size_t j = 0; j < nl; j++) {
+                    double complex v = fbs_frfset_line_const(few, k)[p + np * j], t = truth[k][pick[p] + 23 * j];
+                    w = fmax(w, cabs(v - t) / fmax(cabs(t), 1e-3 * cabs(truth[k][pick[p] + 23 * pick[p]])));
+                }
+        printf("kernels, %zu requested row(s) vs dense formula: %.3g\n", np, w);
+        CHECK(w < 1e-12);
+        /* thread independence of the few-row path */
+        fbs_ctx_set_threads(ctx, 1);
+        REQUIRE_OK(ctx, fbs_coupling_compute(ctx, c, want, np, labels, nl, &o, &few1));
+        fbs_ctx_set_threads(ctx, 0);
+        CHECK(memcmp(fbs_frfset_data_const(few), fbs_frfset_data_const(few1), K * np * nl * sizeof(double complex)) ==
+              0);
+        fbs_frfset_destroy(few);
+        fbs_frfset_destroy(few1);
+    }
+    fbs_frfset_destroy(full);
+    fbs_coupling_destroy(c);
+    for (size_t s = 0; s < 4; s++)
+        fbs_frfset_destroy(sets[s]);
+    fbs_ctx_destroy(ctx);
+}

@@ -997,12 +997,26 @@ static fbs_status run_line(const plan *pl, ws *w, size_t k, double complex *out,
         if (nP == 0 || nQ == 0)
             return FBS_OK;
         /* Products through the LU solves, not the explicit inverse: more
-         * accurate, and reciprocal data stay symmetric to rounding. */
-        if (pl->left)
+         * accurate, and reciprocal data stay symmetric to rounding; except
+         * for a few requested rows. */
+        L = w->G;
+        if (fused) {
+            /* A few rows: Z = G M^-1 from the inverse already at hand for
+             * the condition number (a solve for one right-hand side is a
+             * chain of dependent steps, this is a dozen independent ones) */
+            double complex *Z = w->W;
+            for (size_t p = 0; p < nP; p++)
+                for (size_t j = 0; j < mu; j++) {
+                    double complex v = 0.0;
+                    for (size_t r = 0; r < mu; r++)
+                        v += cmul(w->G[p + r * nP], w->inv[j + r * mu]);
+                    Z[p + j * nP] = v;
+                }
+            L = Z;
+        } else if (pl->left)
             fbs__cpl_lu_solve(1, mu, w->A, w->ipiv, w->dinv, nP, w->G, nP); /* G M^-1 */
         else
             fbs__cpl_lu_solve(0, mu, w->A, w->ipiv, w->dinv, nQ, w->X, nQ); /* (M^-1 B_u Y)^T */
-        L = w->G;
         R = w->X;
         kk = mu;
     } else {

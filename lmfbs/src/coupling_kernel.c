@@ -1,14 +1,15 @@
 /* Dense kernels of the LM-FBS per-line work on interface-sized factors.
  *
- * BLAS/LAPACK are tuned for large operands: on a 12 x 12 interface with
- * 100 right-hand sides OpenBLAS's zgetrs (laswp + two ztrsm) takes about
- * five times as long as the rank-12 update of the 100 x 100 block it feeds
- * (measured, tools/bench), and every call goes through buffer allocation.
- * The solves here run on the right-hand sides stored by interface row, so
- * each step is a vector operation over all right-hand sides; the update
- * keeps register tiles of the result on CPUs with 512-bit vectors, where
- * the BLAS's kernels (selected for the previous generation) use half of
- * the vector width.
+ * BLAS/LAPACK are tuned for large operands. Measured on the benchmark's
+ * 12 x 12 interface (tools/bench/bench_lmfbs.py, one thread): OpenBLAS's
+ * zgetrs for 100 right-hand sides took 17 us, about as long as the rank-12
+ * update of the 100 x 100 block it feeds (22 us with zgemm), against
+ * 2.4 us here; zgetf2 took 1.0 us against 0.55 us for the same algorithm
+ * here; zgecon 3.3 us. The solves here run on the right-hand sides stored
+ * by interface row, so each step is a vector operation over all of them;
+ * the update keeps register tiles of the result on CPUs with 512-bit
+ * vectors, where OpenBLAS 0.3.21's kernels for this CPU use half of the
+ * vector width (15 us against 22 us).
  *
  * Complex vectors hold interleaved (re, im) pairs. With a = ar + j ai,
  *     a x = ar x + ai (swap(x) * (-1, +1, ...)),
@@ -362,9 +363,9 @@ static double norm1_scalar(size_t m, size_t n, const double complex *a, size_t l
 
 /* ---- rank-k update ---- */
 
-/* Scalar reference of the update for rows i0 .. i1-1 and columns q0 ..
- * q1-1: the tails of the vector kernel, and the whole update where there
- * is no vector kernel. */
+/* The update for rows i0 .. i1-1 and columns q0 .. q1-1 without vector
+ * units (coupling_solve.c takes zgemm there; this keeps
+ * fbs__cpl_update complete). */
 static void update_scalar(size_t i0, size_t i1, size_t q0, size_t q1, size_t k, const double complex *l, size_t ldl,
                           const double complex *r, size_t sr, size_t sq, double complex *out, size_t ldo)
 {

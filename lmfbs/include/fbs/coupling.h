@@ -102,9 +102,10 @@ typedef struct fbs_coupling_options {
     double rel_threshold;
     /* Tikhonov: lambda = tikhonov * s_max; filter s_i / (s_i^2 + lambda^2). */
     double tikhonov;
-    /* LU: a line whose reciprocal condition number (1-norm estimate) is
-     * below this fails as singular (0: 16 * m * DBL_EPSILON, m the number
-     * of interface rows). */
+    /* LU: a line whose reciprocal condition number (1-norm, exact: from
+     * the inverse of the interface matrix) is below this fails as
+     * singular (0: 16 * m * DBL_EPSILON, m the number of interface
+     * rows). */
     double rcond_min;
     /* Quantity of the result's force columns (displacement columns are
      * transmissibilities and stay dimensionless). */
@@ -137,10 +138,14 @@ FBS_API void fbs_coupling_options_default(fbs_coupling_options *opts);
  * displacement column (a ground contact of a model) is carried through
  * the coupling as a transmissibility. opts may be NULL (defaults).
  * Returns a new set in *out (source "coupled", quantity opts->quantity)
- * with per-line diagnostics "interface_condition" (1-norm estimate for
- * LU, 2-norm s_max/s_min for TSVD/Tikhonov; 1 when there is no interface)
- * and "interface_rank" (rows retained), and provenance (substructures,
- * inverse, and every "ground.*" key of the substructures).
+ * with per-line diagnostics "interface_condition" (for LU the exact
+ * 1-norm condition number ||M||_1 ||M^-1||_1 of M = B_u Y B_f^T, not an
+ * estimate; 2-norm s_max/s_min for TSVD/Tikhonov; 1 when there is no
+ * interface) and "interface_rank" (rows retained), and provenance
+ * (substructures, inverse, and every "ground.*" key of the substructures).
+ * The result's array is written once, by the threads that compute its
+ * lines; besides the result the call allocates per-thread work space of
+ * interface size and the per-line diagnostics (a few doubles a line).
  * Fails with FBS_ERR_DIM on mismatched axes, FBS_ERR_RANGE when a
  * quantity cannot be converted at 0 Hz or a value is not finite,
  * FBS_ERR_NOTFOUND on an unknown label and FBS_ERR_SINGULAR when

@@ -14,6 +14,7 @@ endif()
 option(BUILD_SHARED_LIBS "Build shared libraries" ON)
 option(FBS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FBS_BUILD_TESTS "Build the test suites" ON)
+option(FBS_PORTABLE_KERNELS "Only the portable C kernels (no CPU-dispatched vector paths); the sanitizer CI build uses it so both paths are tested" OFF)
 
 include(GNUInstallDirs)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
@@ -24,6 +25,9 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 add_compile_options(-Wall -Wextra -Wshadow -Wno-unused-parameter -Werror=implicit-function-declaration
                     -Werror=incompatible-pointer-types -Werror=int-conversion)
 add_compile_definitions(_DEFAULT_SOURCE)
+if(FBS_PORTABLE_KERNELS)
+  add_compile_definitions(FBS_PORTABLE_KERNELS=1)
+endif()
 
 if(FBS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)

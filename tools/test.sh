@@ -10,7 +10,7 @@ dir=build
 flags="-DCMAKE_BUILD_TYPE=RelWithDebInfo"
 if [ "${1:-}" = "--sanitize" ]; then
     dir=build-asan
-    flags="-DCMAKE_BUILD_TYPE=Debug -DFBS_SANITIZE=ON"
+    flags="-DCMAKE_BUILD_TYPE=Debug -DFBS_SANITIZE=ON -DFBS_PORTABLE_KERNELS=ON"
     export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
     export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 fi

@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "fbs/frfset.h"
@@ -17,7 +18,8 @@ typedef struct diag_entry {
 struct fbs_frfset {
     size_t n_f, n_out, n_in;
     double *freq;
-    double complex *data;
+    double complex *data; /* 64-byte aligned inside data_block */
+    void *data_block;
     char **outputs;
     char **inputs;
     fbs_input_kind *kinds;
@@ -95,7 +97,9 @@ fbs_status fbs_frfset_create(fbs_ctx *ctx, size_t n_f, size_t n_out, size_t n_in
     if (!out)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "fbs_frfset_create: NULL output pointer");
     *out = NULL;
-    if (!fbs__mul3(n_f, n_out, n_in, &n_data))
+    size_t n_bytes;
+    if (!fbs__mul3(n_f, n_out, n_in, &n_data) || !fbs__mul(n_data, sizeof(double complex), &n_bytes) ||
+        n_bytes > SIZE_MAX - 64)
         return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "FRF set of %zu x %zu x %zu overflows", n_f, n_out, n_in);
     fbs_frfset *s;
     if ((st = fbs__calloc(ctx, 1, sizeof *s, &s)))
@@ -104,13 +108,17 @@ fbs_status fbs_frfset_create(fbs_ctx *ctx, size_t n_f, size_t n_out, size_t n_in
     s->n_out = n_out;
     s->n_in = n_in;
     if ((st = fbs__calloc(ctx, n_f, sizeof *s->freq, &s->freq)) ||
-        (st = fbs__calloc(ctx, n_data, sizeof *s->data, &s->data)) ||
+        (st = fbs__calloc(ctx, n_bytes + 64, 1, &s->data_block)) ||
         (st = fbs__calloc(ctx, n_out, sizeof *s->outputs, &s->outputs)) ||
         (st = fbs__calloc(ctx, n_in, sizeof *s->inputs, &s->inputs)) ||
         (st = fbs__calloc(ctx, n_in, sizeof *s->kinds, &s->kinds))) {
         fbs_frfset_destroy(s);
         return st;
     }
+    /* Lines start on cache lines (vector loads, fewer lines per read);
+     * calloc keeps large arrays lazily zeroed, so the threads that write
+     * them first touch them. */
+    s->data = (double complex *)(void *)(((uintptr_t)s->data_block + 63) & ~(uintptr_t)63);
     s->quantity = FBS_RECEPTANCE;
     s->source = FBS_SOURCE_MEASURED;
     *out = s;
@@ -141,7 +149,7 @@ void fbs_frfset_destroy(fbs_frfset *s)
     free(s->inputs);
     free(s->kinds);
     free(s->freq);
-    free(s->data);
+    free(s->data_block);
     free(s->coherence);
     free(s->mcoherence);
     free(s);

@@ -18,11 +18,11 @@
 
 #include <math.h>
 #include <string.h>
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(FBS_PORTABLE_KERNELS)
 #include <immintrin.h>
 #endif
 
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(FBS_PORTABLE_KERNELS)
 #define FBS__CPL_X86 1
 #else
 #define FBS__CPL_X86 0

@@ -672,7 +672,7 @@ static inline int finite_c(double complex z)
 /* Nonzero when all n values are finite: bit 63 of (|bits| + 2^52) is set
  * exactly for Inf and NaN. Run over every result block, so it is built for
  * wider vector units too where the compiler can dispatch at load time. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(FBS_PORTABLE_KERNELS)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 static int all_finite(const double complex *a, size_t n)

@@ -12,6 +12,7 @@
 #include <sys/mman.h>
 
 #include "coupling_internal.h"
+#include "coupling_kernel.h"
 #include "fbs_lapack.h"
 
 /* A nonzero of B_u (row r, output idx) or B_f (row q, input idx) within
@@ -44,6 +45,18 @@ typedef struct plan {
     size_t mu, mf, kmin;
     ent *cu, *cf;              /* B_u and B_f entries grouped by substructure */
     size_t *cu_start, *cf_start; /* n_sub + 1 offsets each */
+    /* cu_first[s]: output index of the first B_u entry of substructure s
+     * when its entries are consecutive outputs in order (else FBS__NPOS) */
+    size_t *cu_first;
+    /* Columns of Q by (substructure s, kind v: 0 force, 1 displacement)
+     * where s's B_u entries are consecutive outputs: group g = 2 s + v
+     * holds grp_q[grp_start[g] .. grp_start[g + 1]) with their columns'
+     * offsets in the line's data (grp_off); fused_update writes them
+     * whole. The other columns (nogrp_q, n_nogrp) are gathered first.
+     * grp_pidx[s nP + p]: output index of requested row p in s, or
+     * FBS__NPOS when the row belongs to another substructure. */
+    size_t *grp_start, *grp_q, *grp_off, *grp_pidx, *nogrp_q;
+    size_t n_nogrp;
     size_t nP, nQ;
     size_t *col_sub, *col_off, *col_slot;
     size_t *rs_start, *rs_p, *rs_o;
@@ -59,18 +72,28 @@ typedef struct plan {
     size_t n_pf;
     int out_pow;
     int left;
+    int vector; /* fbs__cpl_update runs on wide vectors (else BLAS) */
     fbs_inverse inverse;
     size_t rank;
     double rel_threshold, tikhonov, rcond_min;
 } plan;
 
+/* Per-thread workspace. G: (Y B_f^T)[P,:] (nP x mf, ld nP). X: the
+ * interface rows of the requested columns, (B_u Y)[:,Q], stored by
+ * interface row (nQ x mu, ld nQ) when the solve runs on them (more
+ * outputs than inputs), else as mu x nQ (ld mu). W: products of the
+ * SVD pseudo-inverse. inv: M^-1 for the condition number. */
 typedef struct ws {
-    double complex *fac, *M, *A, *Gt, *Ub, *W, *Mp, *U, *VT, *Vp, *work;
+    double complex *fac, *M, *A, *G, *X, *W, *Mp, *U, *VT, *Vp, *work, *inv, *dinv, *ZS;
     const double complex **base;
     double *s, *rwork;
     lapack_int *ipiv;
     size_t lwork;
 } ws;
+
+/* Requested rows up to which the update reads the interface rows of each
+ * column directly (fused_update). */
+enum { FUSED_ROWS = 4 };
 
 /* Per-line results and the first failure of a thread. */
 typedef struct line_out {
@@ -287,6 +310,12 @@ static void plan_free(plan *pl)
     free(pl->cu);
     free(pl->cf);
     free(pl->cu_start);
+    free(pl->cu_first);
+    free(pl->grp_start);
+    free(pl->grp_q);
+    free(pl->grp_off);
+    free(pl->grp_pidx);
+    free(pl->nogrp_q);
     free(pl->cf_start);
     free(pl->col_sub);
     free(pl->col_off);
@@ -342,6 +371,11 @@ static fbs_status build_prefetch(fbs_ctx *ctx, plan *pl, const size_t *Q_sub, co
                 for (s = 0; s + 1 < n_sub && pl->cf_start[s + 1] <= e; s++)
                     ;
                 col = pl->cf[e].idx;
+                int requested = 0;
+                for (size_t q = 0; q < nQ && !requested; q++)
+                    requested = Q_sub[q] == s && Q_idx[q] == col;
+                if (requested)
+                    continue; /* prefetched as a requested column */
             }
             size_t ns = 0;
             if (pl->rs_start[s + 1] - pl->rs_start[s] > FEW_ROWS)
@@ -361,7 +395,9 @@ static fbs_status build_prefetch(fbs_ctx *ctx, plan *pl, const size_t *Q_sub, co
             for (size_t i = 0; i < ns && n < CAP; i++)
                 for (size_t e = sp[i].lo;; e += LINE) {
                     size_t at = e < sp[i].hi ? e : sp[i].hi;
-                    if (last == (size_t)-1 || at >= last + LINE || at < last) {
+                    /* every LINE-th entry and the last: one in each cache
+                     * line of the span, however the span is aligned */
+                    if (last == (size_t)-1 || at >= last + LINE || at < last || at == sp[i].hi) {
                         if (pass == 1) {
                             pl->pf_sub[n] = s;
                             pl->pf_off[n] = base + at;
@@ -403,6 +439,7 @@ static fbs_status plan_build(fbs_ctx *ctx, const prep *pr, const fbs__cpl_row *u
     pl->nQ = nQ;
     pl->out_pow = (int)o->quantity;
     pl->left = nP < nQ;
+    pl->vector = fbs__cpl_update_is_vector();
     pl->inverse = o->inverse;
     pl->rank = o->rank;
     pl->rel_threshold = o->rel_threshold;
@@ -463,10 +500,48 @@ static fbs_status plan_build(fbs_ctx *ctx, const prep *pr, const fbs__cpl_row *u
             pl->cf[pl->cf_start[e->sub] + fill[n_sub + e->sub]++] = (ent){q, e->idx, e->coef};
         }
     free(fill);
+    if ((st = fbs__calloc(ctx, n_sub, sizeof *pl->cu_first, &pl->cu_first))) {
+        plan_free(pl);
+        return st;
+    }
+    for (size_t t = 0; t < n_sub; t++) {
+        pl->cu_first[t] = pl->cu_start[t + 1] > pl->cu_start[t] ? pl->cu[pl->cu_start[t]].idx : FBS__NPOS;
+        for (size_t a = pl->cu_start[t]; a < pl->cu_start[t + 1]; a++)
+            if (pl->cu[a].idx != pl->cu_first[t] + (a - pl->cu_start[t]))
+                pl->cu_first[t] = FBS__NPOS;
+    }
     for (size_t q = 0; q < nQ; q++) {
         pl->col_sub[q] = Q_sub[q];
         pl->col_off[q] = Q_idx[q] * pr->nout[Q_sub[q]];
         pl->col_slot[q] = Q_kind[q] == FBS_INPUT_FORCE ? SLOT_OUT_FORCE : SLOT_OUT_DISP;
+    }
+    size_t n_pidx;
+    if (!fbs__mul(n_sub, nP, &n_pidx) ||
+        (st = fbs__calloc(ctx, 2 * n_sub + 1, sizeof *pl->grp_start, &pl->grp_start)) ||
+        (st = fbs__calloc(ctx, nQ, sizeof *pl->grp_q, &pl->grp_q)) ||
+        (st = fbs__calloc(ctx, nQ, sizeof *pl->grp_off, &pl->grp_off)) ||
+        (st = fbs__calloc(ctx, nQ, sizeof *pl->nogrp_q, &pl->nogrp_q)) ||
+        (st = fbs__calloc(ctx, n_pidx, sizeof *pl->grp_pidx, &pl->grp_pidx))) {
+        if (!st)
+            st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "coupling problem too large");
+        plan_free(pl);
+        return st;
+    }
+    for (size_t t = 0; t < n_sub; t++)
+        for (size_t p = 0; p < nP; p++)
+            pl->grp_pidx[t * nP + p] = P_sub[p] == t ? P_idx[p] : FBS__NPOS;
+    for (size_t q = 0; q < nQ; q++)
+        if (pl->cu_first[Q_sub[q]] == FBS__NPOS)
+            pl->nogrp_q[pl->n_nogrp++] = q;
+    for (size_t g = 0, n_g = 0; g < 2 * n_sub; g++) {
+        size_t t = g / 2, v = g % 2;
+        pl->grp_start[g] = n_g;
+        for (size_t q = 0; q < nQ && pl->cu_first[t] != FBS__NPOS; q++)
+            if (Q_sub[q] == t && (pl->col_slot[q] == SLOT_OUT_DISP) == (v == 1)) {
+                pl->grp_q[n_g] = q;
+                pl->grp_off[n_g++] = pl->col_off[q];
+            }
+        pl->grp_start[g + 1] = n_g;
     }
     /* Rows of P grouped by substructure (Y is block-diagonal). */
     for (size_t p = 0; p < nP; p++)
@@ -543,8 +618,11 @@ static void ws_free(ws *w)
     free(w->fac);
     free(w->M);
     free(w->A);
-    free(w->Gt);
-    free(w->Ub);
+    free(w->G);
+    free(w->X);
+    free(w->inv);
+    free(w->dinv);
+    free(w->ZS);
     free(w->W);
     free(w->Mp);
     free(w->U);
@@ -573,13 +651,15 @@ static fbs_status ws_alloc(fbs_ctx *ctx, const plan *pl, ws *w)
     if ((st = fbs__calloc(ctx, 4 * pl->pr->n_sub, sizeof *w->fac, &w->fac)) ||
         (st = fbs__calloc(ctx, pl->pr->n_sub, sizeof *w->base, &w->base)) ||
         (st = fbs__calloc(ctx, mm, sizeof *w->M, &w->M)) || (st = fbs__calloc(ctx, mm, sizeof *w->A, &w->A)) ||
-        (st = fbs__calloc(ctx, ng, sizeof *w->Gt, &w->Gt)) || (st = fbs__calloc(ctx, nu, sizeof *w->Ub, &w->Ub)) ||
+        (st = fbs__calloc(ctx, ng, sizeof *w->G, &w->G)) || (st = fbs__calloc(ctx, nu, sizeof *w->X, &w->X)) ||
         (st = fbs__calloc(ctx, nw, sizeof *w->W, &w->W)) || (st = fbs__calloc(ctx, mm, sizeof *w->Mp, &w->Mp)) ||
         (st = fbs__calloc(ctx, mu * k, sizeof *w->U, &w->U)) || (st = fbs__calloc(ctx, k * mf, sizeof *w->VT, &w->VT)) ||
         (st = fbs__calloc(ctx, mf * k, sizeof *w->Vp, &w->Vp)) ||
         (st = fbs__calloc(ctx, w->lwork, sizeof *w->work, &w->work)) ||
         (st = fbs__calloc(ctx, k, sizeof *w->s, &w->s)) || (st = fbs__calloc(ctx, nr, sizeof *w->rwork, &w->rwork)) ||
-        (st = fbs__calloc(ctx, mu, sizeof *w->ipiv, &w->ipiv)))
+        (st = fbs__calloc(ctx, mu, sizeof *w->ipiv, &w->ipiv)) ||
+        (st = fbs__calloc(ctx, mm, sizeof *w->inv, &w->inv)) || (st = fbs__calloc(ctx, mu, sizeof *w->dinv, &w->dinv)) ||
+        (st = fbs__calloc(ctx, 2 * FUSED_ROWS * pl->cu_start[pl->pr->n_sub], sizeof *w->ZS, &w->ZS)))
         ws_free(w);
     return st;
 }
@@ -592,7 +672,7 @@ static inline int finite_c(double complex z)
 /* Nonzero when all n values are finite: bit 63 of (|bits| + 2^52) is set
  * exactly for Inf and NaN. Run over every result block, so it is built for
  * wider vector units too where the compiler can dispatch at load time. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(FBS_PORTABLE_KERNELS)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
 static int all_finite(const double complex *a, size_t n)
@@ -630,12 +710,13 @@ static void gather_M(const plan *pl, const ws *w)
     }
 }
 
-/* Gt = ((Y B_f^T)[P,:])^T (mf x nP): interface columns, rows of P. Each
- * entry has one term (a B_f row has at most one entry per substructure). */
+/* G = (Y B_f^T)[P,:] (nP x mf, ld nP): interface columns, rows of P.
+ * Each entry has one term (a B_f row has at most one entry per
+ * substructure). */
 static void gather_G(const plan *pl, const ws *w)
 {
-    size_t mf = pl->mf;
-    memset(w->Gt, 0, mf * pl->nP * sizeof *w->Gt);
+    size_t nP = pl->nP;
+    memset(w->G, 0, nP * pl->mf * sizeof *w->G);
     for (size_t s = 0; s < pl->pr->n_sub; s++) {
         double complex f = w->fac[4 * s + SLOT_REC];
         size_t r0 = pl->rs_start[s], r1 = pl->rs_start[s + 1];
@@ -643,49 +724,57 @@ static void gather_G(const plan *pl, const ws *w)
             const ent *ef = &pl->cf[b];
             const double complex *col = w->base[s] + ef->idx * pl->pr->nout[s];
             double complex g = ef->coef * f;
-            double complex *dst = w->Gt + ef->row;
+            double complex *dst = w->G + ef->row * nP;
             if (cimag(g) == 0.0)
                 for (size_t r = r0; r < r1; r++)
-                    dst[pl->rs_p[r] * mf] = creal(g) * col[pl->rs_o[r]];
+                    dst[pl->rs_p[r]] = creal(g) * col[pl->rs_o[r]];
             else
                 for (size_t r = r0; r < r1; r++)
-                    dst[pl->rs_p[r] * mf] = cmul(g, col[pl->rs_o[r]]);
+                    dst[pl->rs_p[r]] = cmul(g, col[pl->rs_o[r]]);
         }
     }
 }
 
-/* Ub = (B_u Y)[:,Q] (mu x nQ) in the result quantity: interface rows of
- * each requested column. */
-static void gather_U(const plan *pl, const ws *w)
+/* X = (B_u Y)[:,Q] in the result quantity: interface rows of each
+ * requested column; entry (r, q) goes to X[r * sr + q * sq]. */
+static void gather_U(const plan *pl, const ws *w, size_t sr, size_t sq)
 {
-    size_t mu = pl->mu;
-    memset(w->Ub, 0, mu * pl->nQ * sizeof *w->Ub);
+    memset(w->X, 0, pl->mu * pl->nQ * sizeof *w->X);
     for (size_t q = 0; q < pl->nQ; q++) {
         size_t s = pl->col_sub[q];
         const double complex *col = w->base[s] + pl->col_off[q];
         double complex f = w->fac[4 * s + pl->col_slot[q]];
-        double complex *dst = w->Ub + q * mu;
+        double complex *dst = w->X + q * sq;
         size_t a0 = pl->cu_start[s], a1 = pl->cu_start[s + 1];
         if (cimag(f) == 0.0)
             for (size_t a = a0; a < a1; a++)
-                dst[pl->cu[a].row] = (pl->cu[a].coef * creal(f)) * col[pl->cu[a].idx];
+                dst[pl->cu[a].row * sr] = (pl->cu[a].coef * creal(f)) * col[pl->cu[a].idx];
         else
             for (size_t a = a0; a < a1; a++)
-                dst[pl->cu[a].row] = cmul(pl->cu[a].coef * f, col[pl->cu[a].idx]);
+                dst[pl->cu[a].row * sr] = cmul(pl->cu[a].coef * f, col[pl->cu[a].idx]);
     }
 }
 
-/* Y[P,Q] into out (nP x nQ, ld nP), by runs of consecutive rows. */
-static void gather_block(const plan *pl, const ws *w, double complex *out)
+/* Y[P,Q] into out (nP x nQ, ld nP), by runs of consecutive rows; only
+ * the columns cols[0 .. n_cols) when cols is not NULL. */
+static void gather_block(const plan *pl, const ws *w, double complex *out, const size_t *cols, size_t n_cols)
 {
     size_t nP = pl->nP;
-    for (size_t q = 0; q < pl->nQ; q++) {
+    for (size_t c = 0; c < (cols ? n_cols : pl->nQ); c++) {
+        size_t q = cols ? cols[c] : c;
         double complex *col = out + q * nP;
         size_t s = pl->col_sub[q];
         const double complex *src = w->base[s] + pl->col_off[q];
         double complex f = w->fac[4 * s + pl->col_slot[q]];
-        for (size_t z = pl->zrun_start[s]; z < pl->zrun_start[s + 1]; z++)
-            memset(col + pl->zrun_p[z], 0, pl->zrun_len[z] * sizeof *col);
+        for (size_t z = pl->zrun_start[s]; z < pl->zrun_start[s + 1]; z++) {
+            double complex *d = col + pl->zrun_p[z];
+            size_t n = pl->zrun_len[z];
+            if (n > 8)
+                memset(d, 0, n * sizeof *d);
+            else
+                for (size_t i = 0; i < n; i++)
+                    d[i] = 0.0;
+        }
         for (size_t r = pl->run_start[s]; r < pl->run_start[s + 1]; r++) {
             double *d = (double *)(void *)(col + pl->run_p[r]);
             const double *v = (const double *)(const void *)(src + pl->run_o[r]);
@@ -754,39 +843,106 @@ static fbs_status svd_inverse(const plan *pl, ws *w, line_out *lo)
     return fbs__zgemm(CblasNoTrans, CblasConjTrans, mf, mu, r, 1.0, w->Vp, mf, w->U, mu, 0.0, w->Mp, mf);
 }
 
-/* out (nP x nQ) -= L^T R with L (m x nP) and R (m x nQ). */
-static fbs_status final_product(const double complex *L, const double complex *R, size_t m, size_t nP, size_t nQ,
-                                double complex *out)
+/* out (nP x nQ, ld nP) -= L R with L (nP x k, ld nP) and R(r, q) at
+ * R[r * sr + q * sq] (sr == 1 or sq == 1); FBS_ERR_RANGE when a result
+ * is not finite. */
+static fbs_status final_update(const plan *pl, const double complex *L, const double complex *R, size_t sr, size_t sq,
+                               size_t k, double complex *out)
 {
-    if (nP == 1)
-        return fbs__zgemv(CblasTrans, m, nQ, -1.0, R, m, L, 1, 1.0, out, 1);
+    size_t nP = pl->nP, nQ = pl->nQ;
+    if (pl->vector)
+        return fbs__cpl_update(nP, nQ, k, L, nP, R, sr, sq, out, nP) ? FBS_OK : FBS_ERR_RANGE;
+    int rt = sr != 1; /* R stored as nQ x k */
+    size_t ldr = rt ? sr : sq;
+    fbs_status st;
     if (nQ == 1)
-        return fbs__zgemv(CblasTrans, m, nP, -1.0, L, m, R, 1, 1.0, out, 1);
-    return fbs__zgemm(CblasTrans, CblasNoTrans, nP, nQ, m, -1.0, L, m, R, m, 1.0, out, nP);
+        st = fbs__zgemv(CblasNoTrans, nP, k, -1.0, L, nP, R, sr, 1.0, out, 1);
+    else if (nP == 1)
+        st = fbs__zgemv(rt ? CblasNoTrans : CblasTrans, rt ? nQ : k, rt ? k : nQ, -1.0, R, ldr, L, 1, 1.0, out, 1);
+    else
+        st = fbs__zgemm(CblasNoTrans, rt ? CblasTrans : CblasNoTrans, nP, nQ, k, -1.0, L, nP, R, ldr, 1.0, out, nP);
+    return st ? st : all_finite(out, nP * nQ) ? FBS_OK : FBS_ERR_RANGE;
 }
 
-enum { FUSED_ROWS = 4 };
-
-/* out (nP x nQ) -= W^T (B_u Y)[:,Q] with W (mu x nP), reading each
- * column's interface rows directly (no B_u Y buffer). */
-static fbs_status fused_update(const plan *pl, const ws *w, double complex *out)
+/* out (nP x nQ) -= Z (B_u Y)[:,Q] with Z (nP x mu, ld nP), reading each
+ * column's interface rows directly (no B_u Y buffer). Per substructure
+ * and column kind, Z's columns of its interface rows are scaled once per
+ * line by the entries' signs and the column factor (w->ZS, by requested
+ * row), so each interface value costs one complex multiply-add; where the
+ * interface rows are consecutive, a column is a dot product over them
+ * (fbs__cpl_dots), which also writes the column's value of Y. Columns in
+ * no group were gathered by the caller. */
+static void fused_update(const plan *pl, ws *w, const double complex *Z, double complex *out)
 {
-    size_t mu = pl->mu, nP = pl->nP;
-    for (size_t q = 0; q < pl->nQ; q++) {
-        size_t s = pl->col_sub[q];
-        const double complex *col = w->base[s] + pl->col_off[q];
-        double complex f = w->fac[4 * s + pl->col_slot[q]];
-        double complex acc[FUSED_ROWS] = {0};
-        for (size_t a = pl->cu_start[s]; a < pl->cu_start[s + 1]; a++) {
-            const ent *e = &pl->cu[a];
-            double complex u = cmul(e->coef * f, col[e->idx]);
-            for (size_t p = 0; p < nP; p++)
-                acc[p] += cmul(w->W[e->row + p * mu], u);
+    size_t nP = pl->nP;
+    for (size_t s = 0; s < pl->pr->n_sub; s++) {
+        size_t a0 = pl->cu_start[s], n = pl->cu_start[s + 1] - a0;
+        for (size_t v = 0; v < 2; v++) {
+            double complex f = w->fac[4 * s + (v ? SLOT_OUT_DISP : SLOT_OUT_FORCE)];
+            double complex *zs = w->ZS + (2 * a0 + v * n) * nP;
+            for (size_t j = 0; j < n; j++) {
+                const ent *e = &pl->cu[a0 + j];
+                double complex g = e->coef * f;
+                for (size_t p = 0; p < nP; p++)
+                    zs[j + p * n] = cmul(Z[p + e->row * nP], g);
+            }
+            size_t g = 2 * s + v, g0 = pl->grp_start[g], g1 = pl->grp_start[g + 1];
+            if (g1 > g0)
+                fbs__cpl_dots(nP, n, zs, w->base[s], pl->grp_off + g0, pl->cu_first[s], pl->grp_q + g0, g1 - g0,
+                              pl->grp_pidx + s * nP, f, out);
         }
-        for (size_t p = 0; p < nP; p++)
-            out[p + q * nP] -= acc[p];
     }
-    return all_finite(out, nP * pl->nQ) ? FBS_OK : FBS_ERR_RANGE;
+    for (size_t q = 0; q < pl->nQ; q++) {
+        size_t s = pl->col_sub[q], a0 = pl->cu_start[s], n = pl->cu_start[s + 1] - a0;
+        if (n == 0 || pl->cu_first[s] != FBS__NPOS)
+            continue;
+        const double complex *col = w->base[s] + pl->col_off[q];
+        const double complex *zs = w->ZS + (2 * a0 + (pl->col_slot[q] == SLOT_OUT_DISP ? n : 0)) * nP;
+        for (size_t p = 0; p < nP; p++) {
+            double complex acc = 0.0;
+            for (size_t j = 0; j < n; j++)
+                acc += cmul(zs[j + p * n], col[pl->cu[a0 + j].idx]);
+            out[p + q * nP] -= acc;
+        }
+    }
+}
+
+/* Interface sizes up to which the LU is factored in place (fbs__cpl_lu)
+ * rather than by LAPACK's blocked zgetrf: a 12 x 12 factorisation takes
+ * about 0.3 us there against 1 us through zgetf2's interface. */
+enum { CPL_SMALL_LU = 32 };
+
+/* LU of M into w->A and its exact 1-norm condition number (from M^-1,
+ * which costs about as much as the factorisation at interface sizes). */
+static fbs_status lu_factor(const plan *pl, ws *w, line_out *lo)
+{
+    size_t m = pl->mu;
+    fbs_status st;
+    double anorm = fbs__cpl_norm1(m, m, w->M, m, 0);
+    memcpy(w->A, w->M, m * m * sizeof *w->A);
+    lo->rcond = 0.0;
+    if (m <= CPL_SMALL_LU) {
+        if (fbs__cpl_lu(m, w->A, w->ipiv, w->dinv))
+            return FBS_ERR_SINGULAR;
+    } else {
+        if ((st = fbs__zgetrf(m, w->A, m, w->ipiv)))
+            return st;
+        for (size_t i = 0; i < m; i++)
+            w->dinv[i] = 1.0 / w->A[i + i * m];
+    }
+    /* inv[j + r m] = (M^-1)[r, j]: right-hand sides stored by row */
+    memset(w->inv, 0, m * m * sizeof *w->inv);
+    for (size_t i = 0; i < m; i++)
+        w->inv[i + i * m] = 1.0;
+    fbs__cpl_lu_solve(0, m, w->A, w->ipiv, w->dinv, m, w->inv, m);
+    double inorm = fbs__cpl_norm1(m, m, w->inv, m, 1); /* inv holds (M^-1)^T */
+    lo->rcond = anorm > 0 && inorm > 0 && isfinite(inorm) ? 1.0 / (anorm * inorm) : 0.0;
+    if (!(lo->rcond >= pl->rcond_min))
+        return FBS_ERR_SINGULAR;
+    lo->cond = lo->rcond < 1.0 ? 1.0 / lo->rcond : 1.0;
+    lo->cond_ret = lo->cond;
+    lo->rank = (double)m;
+    return FBS_OK;
 }
 
 static fbs_status run_line(const plan *pl, ws *w, size_t k, double complex *out, line_out *lo)
@@ -810,81 +966,98 @@ static fbs_status run_line(const plan *pl, ws *w, size_t k, double complex *out,
     lo->rank = 0.0;
     lo->cond_ret = 1.0;
     lo->rcond = 1.0;
-    gather_block(pl, w, out);
-    if (!all_finite(out, nP * nQ))
-        return FBS_ERR_RANGE;
-    if (mu == 0)
-        return FBS_OK;
     /* Few requested rows: B_u Y is not gathered, each column's interface
-     * rows go straight into the update (fused_update). */
-    int fused = pl->left && nP <= FUSED_ROWS;
+     * rows go straight into the update (fused_update), which also writes
+     * the columns it can take whole. */
+    int fused = pl->left && nP <= FUSED_ROWS && mu > 0 && nP > 0 && nQ > 0;
+    if (fused)
+        gather_block(pl, w, out, pl->nogrp_q, pl->n_nogrp);
+    else
+        gather_block(pl, w, out, NULL, 0);
+    if (mu == 0 || nP == 0 || nQ == 0) {
+        if (!all_finite(out, nP * nQ))
+            return FBS_ERR_RANGE;
+        if (mu == 0)
+            return FBS_OK;
+    }
+    /* More outputs than inputs: the solve runs on (B_u Y)[:,Q], stored by
+     * interface row (nQ x mu). Else on G. */
+    size_t sr = pl->left ? 1 : nQ, sq = pl->left ? mu : 1;
     gather_M(pl, w);
     gather_G(pl, w);
     if (!fused)
-        gather_U(pl, w);
-    if (!all_finite(w->M, mu * mf) || !all_finite(w->Gt, mf * nP) || (!fused && !all_finite(w->Ub, mu * nQ)))
+        gather_U(pl, w, sr, sq);
+    if (!all_finite(w->M, mu * mf) || !all_finite(w->G, nP * mf) || (!fused && !all_finite(w->X, mu * nQ)))
         return FBS_ERR_RANGE;
+    const double complex *L, *R;
+    size_t kk;
     if (pl->inverse == FBS_INVERSE_LU) {
-        size_t m = mu;
-        double anorm = 0.0;
-        for (size_t j = 0; j < m; j++) {
-            double cs = 0.0;
-            for (size_t i = 0; i < m; i++)
-                cs += sqrt(creal(w->M[i + j * m]) * creal(w->M[i + j * m]) +
-                           cimag(w->M[i + j * m]) * cimag(w->M[i + j * m]));
-            anorm = cs > anorm ? cs : anorm;
-        }
-        memcpy(w->A, w->M, m * m * sizeof *w->A);
-        lo->rcond = 0.0;
-        if ((st = (m <= 32 ? fbs__zgetf2 : fbs__zgetrf)(m, w->A, m, w->ipiv)))
+        if ((st = lu_factor(pl, w, lo)))
             return st;
-        /* Exact 1-norm condition from the explicit inverse (cheaper than
-         * the estimator for interface-sized matrices). */
-        memset(w->Mp, 0, m * m * sizeof *w->Mp);
-        for (size_t i = 0; i < m; i++)
-            w->Mp[i + i * m] = 1.0;
-        if ((st = fbs__zgetrs('N', m, m, w->A, m, w->ipiv, w->Mp, m)))
-            return st;
-        double inorm = 0.0;
-        for (size_t j = 0; j < m; j++) {
-            double cs = 0.0;
-            for (size_t i = 0; i < m; i++)
-                cs += sqrt(creal(w->Mp[i + j * m]) * creal(w->Mp[i + j * m]) +
-                           cimag(w->Mp[i + j * m]) * cimag(w->Mp[i + j * m]));
-            inorm = cs > inorm ? cs : inorm;
-        }
-        lo->rcond = anorm > 0 && inorm > 0 && isfinite(inorm) ? 1.0 / (anorm * inorm) : 0.0;
-        if (!(lo->rcond >= pl->rcond_min))
-            return FBS_ERR_SINGULAR;
-        lo->cond = lo->rcond < 1.0 ? 1.0 / lo->rcond : 1.0;
-        lo->cond_ret = lo->cond;
-        lo->rank = (double)m;
+        if (nP == 0 || nQ == 0)
+            return FBS_OK;
         /* Products through the LU solves, not the explicit inverse: more
-         * accurate, and reciprocal data stay symmetric to rounding. */
+         * accurate, and reciprocal data stay symmetric to rounding; except
+         * for a few requested rows. */
+        L = w->G;
+        if (fused) {
+            /* A few rows: Z = G M^-1 from the inverse already at hand for
+             * the condition number (a solve for one right-hand side is a
+             * chain of dependent steps, this is a dozen independent ones) */
+            double complex *Z = w->W;
+            for (size_t p = 0; p < nP; p++)
+                for (size_t j = 0; j < mu; j++) {
+                    double complex v = 0.0;
+                    for (size_t r = 0; r < mu; r++)
+                        v += cmul(w->G[p + r * nP], w->inv[j + r * mu]);
+                    Z[p + j * nP] = v;
+                }
+            L = Z;
+        } else if (pl->left)
+            fbs__cpl_lu_solve(1, mu, w->A, w->ipiv, w->dinv, nP, w->G, nP); /* G M^-1 */
+        else
+            fbs__cpl_lu_solve(0, mu, w->A, w->ipiv, w->dinv, nQ, w->X, nQ); /* (M^-1 B_u Y)^T */
+        R = w->X;
+        kk = mu;
+    } else {
+        if ((st = svd_inverse(pl, w, lo)))
+            return st;
         if (nP == 0 || nQ == 0)
             return FBS_OK;
         if (pl->left) {
-            memcpy(w->W, w->Gt, m * nP * sizeof *w->W);
-            if ((st = fbs__zgetrs('T', m, nP, w->A, m, w->ipiv, w->W, m)))
+            /* Z = G M^+ (nP x mu) */
+            if ((st = fbs__zgemm(CblasNoTrans, CblasNoTrans, nP, mu, mf, 1.0, w->G, nP, w->Mp, mf, 0.0, w->W, nP)))
                 return st;
-            return fused ? fused_update(pl, w, out) : final_product(w->W, w->Ub, m, nP, nQ, out);
+            L = w->W;
+            R = w->X;
+            kk = mu;
+        } else {
+            /* W = M^+ B_u Y (mf x nQ) from X = (B_u Y)^T */
+            if ((st = fbs__zgemm(CblasNoTrans, CblasTrans, mf, nQ, mu, 1.0, w->Mp, mf, w->X, nQ, 0.0, w->W, mf)))
+                return st;
+            L = w->G;
+            R = w->W;
+            sr = 1;
+            sq = mf;
+            kk = mf;
         }
-        if ((st = fbs__zgetrs('N', m, nQ, w->A, m, w->ipiv, w->Ub, m)))
-            return st;
-        return final_product(w->Gt, w->Ub, m, nP, nQ, out);
     }
-    if ((st = svd_inverse(pl, w, lo)))
-        return st;
-    if (nP == 0 || nQ == 0)
-        return FBS_OK;
-    if (pl->left) {
-        if ((st = fbs__zgemm(CblasTrans, CblasNoTrans, mu, nP, mf, 1.0, w->Mp, mf, w->Gt, mf, 0.0, w->W, mu)))
-            return st;
-        return fused ? fused_update(pl, w, out) : final_product(w->W, w->Ub, mu, nP, nQ, out);
-    }
-    if ((st = fbs__zgemm(CblasNoTrans, CblasNoTrans, mf, nQ, mu, 1.0, w->Mp, mf, w->Ub, mu, 0.0, w->W, mf)))
-        return st;
-    return final_product(w->Gt, w->W, mf, nP, nQ, out);
+    if (!fused)
+        return final_update(pl, L, R, sr, sq, kk, out);
+    fused_update(pl, w, L, out);
+    return all_finite(out, nP * nQ) ? FBS_OK : FBS_ERR_RANGE;
+}
+
+/* Lines per chunk of the dynamic schedule: about 4 MB of result (two
+ * large pages), at least 4 chunks per thread. */
+static size_t line_chunk(size_t n_f, size_t line_bytes, size_t n_threads)
+{
+    const size_t target = (size_t)4 << 20;
+    size_t c = line_bytes ? (target + line_bytes - 1) / line_bytes : n_f;
+    size_t cap = (n_f + 4 * n_threads - 1) / (4 * n_threads);
+    if (c > cap)
+        c = cap;
+    return c ? c : 1;
 }
 
 static size_t thread_count(const fbs_ctx *ctx, size_t n_f)
@@ -914,21 +1087,35 @@ static fbs_status run_plan(fbs_ctx *ctx, const plan *pl, double complex *out, li
         if ((st = ws_alloc(ctx, pl, &w[t])))
             goto done;
     }
+    /* Chunks of lines handed out as threads come free: a thread that the
+     * system preempts does not hold up the others. Each thread writes the
+     * result lines it computes (first touch), a few MB at a time. */
+    size_t chunk = line_chunk(n_f, block * sizeof *out, nt), stop = FBS__NPOS, done_lines = 0;
     int saved = fbs__blas_serial_begin();
 #pragma omp parallel num_threads((int)nt)
     {
-        size_t t = (size_t)omp_get_thread_num(), T = (size_t)omp_get_num_threads();
-        size_t k0 = n_f * t / T, k1 = n_f * (t + 1) / T;
-        for (size_t k = k0; k < k1; k++) {
+        size_t t = (size_t)omp_get_thread_num();
+#pragma omp for schedule(dynamic, chunk)
+        for (size_t k = 0; k < n_f; k++) {
+            size_t first_bad;
+#pragma omp atomic read
+            first_bad = stop;
+            if (k > first_bad || fl[t].line != FBS__NPOS)
+                continue;
             fbs_status s = run_line(pl, &w[t], k, out + k * block, &lo[k]);
             if (s) {
                 fl[t].line = k;
                 fl[t].st = s;
                 fl[t].rcond = lo[k].rcond;
-                break;
+#pragma omp critical(fbs_coupling_stop)
+                if (k < stop)
+                    stop = k;
             }
-            if (t == 0 && ((k - k0) & 63) == 0)
-                fbs_ctx_progress(ctx, what, (double)(k - k0) / (double)(k1 - k0));
+            size_t d;
+#pragma omp atomic capture
+            d = ++done_lines;
+            if (t == 0 && (d & 63) == 0)
+                fbs_ctx_progress(ctx, what, (double)d / (double)n_f);
         }
     }
     fbs__blas_serial_end(saved);

@@ -123,6 +123,15 @@ out:
     return n;
 }
 
+/* Ascending; NaN last. */
+static int cmp_double(const void *pa, const void *pb)
+{
+    double a = *(const double *)pa, b = *(const double *)pb;
+    if (isnan(a) || isnan(b))
+        return isnan(a) - isnan(b);
+    return (a > b) - (a < b);
+}
+
 static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_impact *imp, int impact)
 {
     size_t nf = fbs_frfset_n_freq(s), ni = fbs_frfset_n_in(s), no = fbs_frfset_n_out(s);
@@ -135,12 +144,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         double *tmp = malloc(nf * sizeof *tmp);
         if (tmp) {
             memcpy(tmp, cond, nf * sizeof *tmp);
-            for (size_t i = 1; i < nf; i++)
-                for (size_t j = i; j > 0 && tmp[j] < tmp[j - 1]; j--) {
-                    double t = tmp[j];
-                    tmp[j] = tmp[j - 1];
-                    tmp[j - 1] = t;
-                }
+            qsort(tmp, nf, sizeof *tmp, cmp_double);
             cmed = tmp[nf / 2];
             cmax = tmp[nf - 1];
             free(tmp);

@@ -25,11 +25,19 @@ void fbs__chanmap_free(fbs__chanmap *m);
 fbs_status fbs__chanmap_match(fbs_ctx *ctx, fbs__chanmap *m, const char *file, char *const *in_labels,
                               char *const *out_labels, const int *out_order);
 
+/* Nonzero when the recording holds float32 samples (libsndfile), which
+ * fbs__recording_read_float reads without conversion; the values equal
+ * those of fbs_recording_read. */
+int fbs__recording_float_exact(const fbs_recording *r);
+/* fbs_recording_read into floats; FBS_ERR_ARG unless float_exact. */
+fbs_status fbs__recording_read_float(fbs_ctx *ctx, fbs_recording *r, float *frames, size_t max_frames, size_t *got);
+
 /* Streaming reader: raw blocks from the recording mapped to SI frames. */
 typedef struct {
     fbs_recording *rec;
     const fbs__chanmap *map;
-    double *raw, *si; /* block buffers */
+    double *raw, *si; /* block buffers (raw unused when rawf is set) */
+    float *rawf;      /* raw block of a float32 recording */
     size_t block, ld, pos; /* ld: channel stride of the planar layout */
     int planar;       /* si channel-major: channel c at si + c * ld */
 } fbs__reader;

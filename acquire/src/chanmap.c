@@ -143,7 +143,11 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
     if (!fbs__mul(rd->block, map->n_file_ch, &nr) || !fbs__mul(rd->ld, map->n_ch, &ns))
         return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "reader: sizes overflow");
     fbs_status st;
-    if ((st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw)) || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
+    if (fbs__recording_float_exact(rec))
+        st = fbs__calloc(ctx, nr, sizeof(float), &rd->rawf);
+    else
+        st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw);
+    if (st || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
         fbs__reader_free(rd);
         return st;
     }
@@ -153,41 +157,102 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
 void fbs__reader_free(fbs__reader *rd)
 {
     free(rd->raw);
+    free(rd->rawf);
     free(rd->si);
     rd->raw = rd->si = NULL;
+    rd->rawf = NULL;
+}
+
+/* Block kernels: vectorised at any -O. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define READER_KERNEL __attribute__((optimize("O3"), target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#elif defined(__GNUC__) && !defined(__clang__)
+#define READER_KERNEL __attribute__((optimize("O3")))
+#else
+#define READER_KERNEL
+#endif
+
+/* Nonzero when every value is finite (v - v is NaN for NaN and Inf). */
+READER_KERNEL
+static int all_finite_f(const float *x, size_t n)
+{
+    float acc[16] = {0};
+    size_t i = 0;
+    for (; i + 16 <= n; i += 16)
+        for (int j = 0; j < 16; j++)
+            acc[j] += x[i + j] - x[i + j];
+    float s = 0;
+    for (; i < n; i++)
+        s += x[i] - x[i];
+    for (int j = 0; j < 16; j++)
+        s += acc[j];
+    return s == 0.0f;
+}
+
+READER_KERNEL
+static int all_finite_d(const double *x, size_t n)
+{
+    double acc[8] = {0};
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+        for (int j = 0; j < 8; j++)
+            acc[j] += x[i + j] - x[i + j];
+    double s = 0;
+    for (; i < n; i++)
+        s += x[i] - x[i];
+    for (int j = 0; j < 8; j++)
+        s += acc[j];
+    return s == 0.0;
+}
+
+/* out[t*so] = in[t*nf] * f for t < n */
+READER_KERNEL
+static void scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n)
+{
+    for (size_t t = 0; t < n; t++)
+        out[t * so] = (double)in[t * nf] * f;
+}
+
+READER_KERNEL
+static void scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n)
+{
+    for (size_t t = 0; t < n; t++)
+        out[t * so] = in[t * nf] * f;
 }
 
 fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, size_t *got)
 {
     const fbs__chanmap *m = rd->map;
-    fbs_status st = fbs_recording_read(ctx, rd->rec, rd->raw, rd->block, got);
+    fbs_status st = rd->rawf ? fbs__recording_read_float(ctx, rd->rec, rd->rawf, rd->block, got)
+                             : fbs_recording_read(ctx, rd->rec, rd->raw, rd->block, got);
     if (st)
         return st;
     size_t n = *got, nf = m->n_file_ch, nc = m->n_ch;
     const size_t *src = m->src;
     const double *f = m->to_si;
-    double bad8[8] = {0}; /* v - v is NaN for NaN and Inf samples, 0 otherwise; 8 chains */
-    const size_t so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
-    for (size_t t = 0; t < n; t++) {
-        const double *in = rd->raw + t * nf;
-        double *out = rd->si + t * so;
-        for (size_t c = 0; c < nc; c++) {
-            double v = in[src[c]];
-            bad8[c & 7] += v - v;
-            out[c * sc] = v * f[c];
-        }
-    }
-    double bad = bad8[0] + bad8[1] + bad8[2] + bad8[3] + bad8[4] + bad8[5] + bad8[6] + bad8[7];
-    if (bad != 0.0 || isnan(bad))
+    /* a non-finite value anywhere sends us to the exact check of the used channels */
+    if (!(rd->rawf ? all_finite_f(rd->rawf, n * nf) : all_finite_d(rd->raw, n * nf)))
         for (size_t t = 0; t < n; t++)
             for (size_t c = 0; c < nc; c++) {
-                double v = rd->raw[t * nf + src[c]];
+                double v = rd->rawf ? rd->rawf[t * nf + src[c]] : rd->raw[t * nf + src[c]];
                 if (!isfinite(v))
                     return fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s: sample %zu (t = %.6f s) of channel %zu (%s) is %s",
                                         fbs_recording_path(rd->rec), rd->pos + t,
                                         (double)(rd->pos + t) / fbs_recording_sample_rate(rd->rec), src[c] + 1,
                                         m->names[c], isnan(v) ? "NaN" : "infinite");
             }
+    /* tiles of frames small enough for L1, one channel at a time */
+    const size_t tile = 128, so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
+    for (size_t t0 = 0; t0 < n; t0 += tile) {
+        size_t tn = n - t0 < tile ? n - t0 : tile;
+        for (size_t c = 0; c < nc; c++) {
+            double *out = rd->si + c * sc + t0 * so;
+            if (rd->rawf)
+                scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
+            else
+                scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);
+        }
+    }
     rd->pos += n;
     size_t total = fbs_recording_n_frames(rd->rec);
     if (n && total)

@@ -33,6 +33,7 @@ struct fbs_recording {
     size_t n_ch, n_frames, pos;
     double fs;
     int normalised;
+    int float32; /* libsndfile float32 samples: read as float, exactly */
     char **units;
     /* libsndfile */
     SNDFILE *sf;
@@ -148,6 +149,7 @@ static fbs_status open_sndfile(fbs_ctx *ctx, fbs_recording *r)
     r->fs = info.samplerate;
     r->n_frames = (size_t)info.frames;
     r->normalised = !(sub == SF_FORMAT_FLOAT || sub == SF_FORMAT_DOUBLE);
+    r->float32 = sub == SF_FORMAT_FLOAT;
     sf_command(r->sf, SFC_SET_NORM_DOUBLE, NULL, SF_TRUE);
     snprintf(r->format, sizeof r->format, "%s %s", major_name(info.format), subtype_name(info.format));
     return FBS_OK;
@@ -490,6 +492,26 @@ done:
         *got = want;
     }
     return st;
+}
+
+int fbs__recording_float_exact(const fbs_recording *r) { return r && r->sf && r->float32; }
+
+fbs_status fbs__recording_read_float(fbs_ctx *ctx, fbs_recording *r, float *frames, size_t max_frames, size_t *got)
+{
+    if (!r || !got || (!frames && max_frames) || !r->sf || !r->float32)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "recording_read_float: not a float32 recording");
+    *got = 0;
+    size_t want = r->n_frames - r->pos < max_frames ? r->n_frames - r->pos : max_frames;
+    if (want == 0)
+        return FBS_OK;
+    sf_count_t n = sf_readf_float(r->sf, frames, (sf_count_t)want);
+    if (n < (sf_count_t)want)
+        return fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s: truncated or damaged audio: frame %zu of %zu unreadable (%s)",
+                            r->path, r->pos + (size_t)(n > 0 ? n : 0), r->n_frames,
+                            sf_error(r->sf) ? sf_strerror(r->sf) : "unexpected end of data");
+    r->pos += want;
+    *got = want;
+    return FBS_OK;
 }
 
 fbs_status fbs_recording_rewind(fbs_ctx *ctx, fbs_recording *r)

@@ -516,6 +516,7 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
                             "use H1 or Hv", s->n_in, s->n_out);
     int failed = 0;
     const long n = (long)n_k;
+    int blas_saved = fbs__blas_serial_begin();
 #ifdef _OPENMP
     size_t nt0 = fbs_ctx_threads(ctx);
     int nt = nt0 ? (int)nt0 : omp_get_max_threads();
@@ -539,6 +540,7 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
         if (ok)
             ws_free(&w);
     }
+    fbs__blas_serial_end(blas_saved);
     if (failed)
         return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "spectra_estimate: out of memory for line workspaces");
     return FBS_OK;

@@ -1,6 +1,20 @@
-/* Streaming Welch segmentation: overlapping windowed segments, one real
- * FFT per channel and segment (one FFTW plan reused for all), averaged
- * into fbs_spectra in batches. */
+/* Streaming Welch segmentation: overlapping windowed segments, one
+ * in-place real FFT per channel and segment (one FFTW plan, reused), and
+ * averaging of the needed cross spectra only (every channel against the
+ * references, the auto spectra, and the full G_xx when asked).
+ *
+ * Segments are read straight from the pushed blocks (and from a short
+ * history of frames left over from the previous push), so samples are
+ * copied once, by the window. Segment g is summed into accumulator lane
+ * g % WELCH_LANES; lanes are worked on by different threads and added in
+ * lane order at the end, so the result depends neither on the block sizes
+ * pushed nor on the number of threads.
+ *
+ * Cache use: a lane takes up to WELCH_GROUP of its segments at a time and
+ * goes through them channel by channel: the references' spectra of the
+ * group, one channel's spectra and that channel's sums (5 doubles per line
+ * for two references) stay in L2, and the sums are read from memory once
+ * per group instead of once per segment. */
 #include <fftw3.h>
 #include <math.h>
 #include <stdlib.h>
@@ -12,16 +26,38 @@
 #include "estimate_internal.h"
 #include "fbs_internal.h"
 
+#define WELCH_LANES 2 /* fixed, so that threads never change the order of sums */
+#define WELCH_GROUP 4 /* segments of one lane worked on together */
+#define WELCH_CHUNK (WELCH_LANES * WELCH_GROUP * 4) /* segments gathered before work */
+#define WELCH_TILE 256 /* lines per pass of the accumulation kernels */
+
+typedef struct {
+    size_t start; /* first frame, counted from the start of the history */
+    size_t lane;
+} welch_seg;
+
+typedef struct {
+    double *buf; /* FFT rows of ldr doubles: windowed segment, then its spectrum in place;
+                  * row (s, j) of segment s of the group: refs j < n_in, then the channel being
+                  * worked on (or every channel when full_xx) */
+    double *acc; /* interleaved sums: crosses, then autos as (re^2, im^2), then full G_xx */
+} welch_lane;
+
 struct fbs_welch {
     fbs_welch_options o;
     size_t n_in, n_out, n_ch, nl, step;
+    int full_xx;
     double *win;
     double wsum2;
-    double *seg;     /* n_ch rows of nperseg samples: the segment being filled */
-    size_t fill;     /* samples of seg filled */
-    double *fin;     /* batch x n_ch FFT inputs, row stride ld_in */
-    fftw_complex *fout; /* batch x n_ch FFT outputs, row stride ldz */
-    size_t ld_in, ldz, batch, n_batch;
+    double *hist;   /* n_ch rows of ldh: frames from the next segment's start on */
+    size_t ldh, hn; /* hn < nperseg frames held */
+    double *stage;  /* n_ch rows of nperseg: deinterleaved frames for fbs_welch_push */
+    size_t ldr;     /* doubles per FFT row, >= 2 * (nperseg / 2 + 1) */
+    size_t ldx;     /* doubles per row of sums, >= 2 * (nperseg / 2 + 1) */
+    size_t rows;    /* FFT rows per segment in a lane buffer: n_in + 1, or n_ch when full_xx */
+    size_t n_cross, n_auto, n_full, acc_len; /* accumulator sizes in doubles */
+    welch_lane lane[WELCH_LANES];
+    welch_seg segs[WELCH_CHUNK];
     fftw_plan plan;
     size_t n_seg, n_skipped, frames_seen;
     int finished;
@@ -47,10 +83,13 @@ void fbs_welch_destroy(fbs_welch *w)
         return;
     if (w->plan)
         fftw_destroy_plan(w->plan);
-    fftw_free(w->fin);
-    fftw_free(w->fout);
+    for (size_t l = 0; l < WELCH_LANES; l++) {
+        fftw_free(w->lane[l].buf);
+        fftw_free(w->lane[l].acc);
+    }
     free(w->win);
-    free(w->seg);
+    free(w->hist);
+    free(w->stage);
     fbs_spectra_destroy(w->spec);
     free(w);
 }
@@ -71,52 +110,62 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: sample rate must be positive (got %g)", opts->sample_rate);
     if (n_in == 0 || n_out == 0)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: need at least one input and one output channel");
+    if (n_in > 4096 || n_out > 4096)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: at most 4096 inputs and 4096 outputs (got %zu and %zu)", n_in,
+                            n_out);
     fbs_welch *w = NULL;
     fbs_status st = fbs__calloc(ctx, 1, sizeof *w, &w);
     if (st)
         return st;
+    const size_t N = opts->nperseg;
     w->o = *opts;
     w->n_in = n_in;
     w->n_out = n_out;
     w->n_ch = n_in + n_out;
-    w->nl = opts->nperseg / 2 + 1;
-    w->step = opts->nperseg - opts->noverlap;
-    w->ld_in = round_up(opts->nperseg, 8);
-    w->ldz = round_up(w->nl, 4);
+    w->full_xx = full_xx != 0;
+    w->nl = N / 2 + 1;
+    w->step = N - opts->noverlap;
+    /* row strides a little off powers of two: no cache-set aliasing between channels */
+    /* Row strides 64-byte aligned but away from multiples of 4 KiB, and
+     * different for spectra and sums: the kernels' streams then never
+     * alias in the low 12 address bits (store-to-load false dependences). */
+    w->ldr = round_up(2 * w->nl, 512) + 200;
+    w->ldx = round_up(2 * w->nl, 512) + 80;
+    w->ldh = round_up(N, 512) + 136;
     w->n_threads = fbs_ctx_threads(ctx);
-    size_t per_seg, n_seg_buf;
-    if (!fbs__mul3(w->n_ch, w->ldz, sizeof(fftw_complex), &per_seg) ||
-        !fbs__mul(w->n_ch, opts->nperseg, &n_seg_buf)) {
+    size_t n_buf, n_hist, n_stage, two_nl = w->ldx;
+    w->rows = w->full_xx ? w->n_ch : n_in + 1;
+    if (!fbs__mul3(WELCH_GROUP * w->rows, w->ldr, 1, &n_buf) || !fbs__mul(w->n_ch, w->ldh, &n_hist) ||
+        !fbs__mul(w->n_ch, N, &n_stage) || !fbs__mul3(w->n_ch, n_in, two_nl, &w->n_cross) ||
+        !fbs__mul(w->n_ch, two_nl, &w->n_auto) || (w->full_xx && !fbs__mul3(n_out, n_out, two_nl, &w->n_full)) ||
+        !fbs__add(w->n_cross, w->n_auto, &w->acc_len) || !fbs__add(w->acc_len, w->n_full, &w->acc_len) ||
+        n_buf > SIZE_MAX / sizeof(double)) {
         st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "welch: sizes overflow");
         goto fail;
     }
-    /* Batches of about 8 MB of spectra keep the accumulation streaming. */
-    w->batch = per_seg >= ((size_t)8 << 20) ? 1 : ((size_t)8 << 20) / per_seg;
-    if (w->batch > 64)
-        w->batch = 64;
-    size_t n_fin, n_fout;
-    if (!fbs__mul3(w->batch, w->n_ch, w->ld_in, &n_fin) || !fbs__mul3(w->batch, w->n_ch, w->ldz, &n_fout)) {
-        st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "welch: sizes overflow");
-        goto fail;
-    }
-    if ((st = fbs__calloc(ctx, opts->nperseg, sizeof(double), &w->win)) ||
-        (st = fbs__calloc(ctx, n_seg_buf, sizeof(double), &w->seg)) ||
-        (st = fbs_window_fill(ctx, opts->window, opts->nperseg, w->win)) ||
+    if ((st = fbs__calloc(ctx, N, sizeof(double), &w->win)) ||
+        (st = fbs__calloc(ctx, n_hist, sizeof(double), &w->hist)) ||
+        (st = fbs__calloc(ctx, n_stage, sizeof(double), &w->stage)) ||
+        (st = fbs_window_fill(ctx, opts->window, N, w->win)) ||
         (st = fbs_spectra_create(ctx, n_in, n_out, w->nl, full_xx, &w->spec)))
         goto fail;
-    for (size_t i = 0; i < opts->nperseg; i++)
+    for (size_t i = 0; i < N; i++)
         w->wsum2 += w->win[i] * w->win[i];
-    w->fin = fftw_malloc(n_fin * sizeof(double));
-    w->fout = fftw_malloc(n_fout * sizeof(fftw_complex));
-    if (!w->fin || !w->fout) {
-        st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu FFT buffers", w->batch * w->n_ch);
-        goto fail;
+    for (size_t l = 0; l < WELCH_LANES; l++) {
+        /* fftw_malloc: aligned for full-width vector loads and stores */
+        w->lane[l].buf = fftw_malloc(n_buf * sizeof(double));
+        w->lane[l].acc = fftw_malloc(w->acc_len * sizeof(double));
+        if (!w->lane[l].buf || !w->lane[l].acc) {
+            st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu spectra", w->n_ch);
+            goto fail;
+        }
+        memset(w->lane[l].buf, 0, n_buf * sizeof(double));
+        memset(w->lane[l].acc, 0, w->acc_len * sizeof(double));
     }
-    memset(w->fin, 0, n_fin * sizeof(double));
-    memset(w->fout, 0, n_fout * sizeof(fftw_complex));
-    w->plan = fftw_plan_dft_r2c_1d((int)opts->nperseg, w->fin, w->fout, FFTW_ESTIMATE);
+    /* rows are 64-byte aligned (ldr is a multiple of 8), as FFTW's new-array execute needs */
+    w->plan = fftw_plan_dft_r2c_1d((int)N, w->lane[0].buf, (fftw_complex *)w->lane[0].buf, FFTW_ESTIMATE);
     if (!w->plan) {
-        st = fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "welch: FFTW could not plan a length-%zu transform", opts->nperseg);
+        st = fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "welch: FFTW could not plan a length-%zu transform", N);
         goto fail;
     }
     *out = w;
@@ -126,93 +175,254 @@ fail:
     return st;
 }
 
-/* Transforms and accumulates the filled batch slots. */
-static void flush_batch(fbs_welch *w)
-{
-    if (w->n_batch == 0)
-        return;
-    const long n = (long)(w->n_batch * w->n_ch);
-#ifdef _OPENMP
-    int nt = w->n_threads ? (int)w->n_threads : omp_get_max_threads();
-#pragma omp parallel for schedule(static) num_threads(nt) if (n > 1)
+/* ---- kernels ----
+ * Interleaved complex over lines: x += zc conj(zj) for one or two
+ * partners j, a += (re^2, im^2) of zc. No contraction into FMA: vector and
+ * scalar code give the same sums, whatever the grouping. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define WELCH_KERNEL __attribute__((optimize("O3", "fp-contract=off"), target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#elif defined(__GNUC__) && !defined(__clang__)
+#define WELCH_KERNEL __attribute__((optimize("O3", "fp-contract=off")))
+#else
+#define WELCH_KERNEL
 #endif
-    for (long r = 0; r < n; r++) {
-        /* detrend and window in place, then transform (in parallel) */
-        const size_t N = w->o.nperseg;
-        double *y = w->fin + (size_t)r * w->ld_in, mean = 0.0;
-        if (w->o.detrend) {
-            for (size_t t = 0; t < N; t++)
-                mean += y[t];
-            mean /= (double)N;
+
+WELCH_KERNEL
+static void acc_auto2(double *restrict a, double *restrict x0, double *restrict x1, const double *restrict zc,
+                      const double *restrict z0, const double *restrict z1, size_t n)
+{
+    for (size_t k = 0; k < 2 * n; k += 2) {
+        double cr = zc[k], ci = zc[k + 1], ar = z0[k], ai = z0[k + 1], br = z1[k], bi = z1[k + 1];
+        a[k] += cr * cr;
+        a[k + 1] += ci * ci;
+        x0[k] += cr * ar + ci * ai;
+        x0[k + 1] += ci * ar - cr * ai;
+        x1[k] += cr * br + ci * bi;
+        x1[k + 1] += ci * br - cr * bi;
+    }
+}
+
+WELCH_KERNEL
+static void acc_auto1(double *restrict a, double *restrict x0, const double *restrict zc, const double *restrict z0,
+                      size_t n)
+{
+    for (size_t k = 0; k < 2 * n; k += 2) {
+        double cr = zc[k], ci = zc[k + 1], ar = z0[k], ai = z0[k + 1];
+        a[k] += cr * cr;
+        a[k + 1] += ci * ci;
+        x0[k] += cr * ar + ci * ai;
+        x0[k + 1] += ci * ar - cr * ai;
+    }
+}
+
+WELCH_KERNEL
+static void acc_cross2(double *restrict x0, double *restrict x1, const double *restrict zc, const double *restrict z0,
+                       const double *restrict z1, size_t n)
+{
+    for (size_t k = 0; k < 2 * n; k += 2) {
+        double cr = zc[k], ci = zc[k + 1], ar = z0[k], ai = z0[k + 1], br = z1[k], bi = z1[k + 1];
+        x0[k] += cr * ar + ci * ai;
+        x0[k + 1] += ci * ar - cr * ai;
+        x1[k] += cr * br + ci * bi;
+        x1[k + 1] += ci * br - cr * bi;
+    }
+}
+
+WELCH_KERNEL
+static void acc_cross1(double *restrict x0, const double *restrict zc, const double *restrict z0, size_t n)
+{
+    for (size_t k = 0; k < 2 * n; k += 2) {
+        double cr = zc[k], ci = zc[k + 1], ar = z0[k], ai = z0[k + 1];
+        x0[k] += cr * ar + ci * ai;
+        x0[k + 1] += ci * ar - cr * ai;
+    }
+}
+
+/* Lines [kb, kb + n) of one spectrum zc against partners p[0 .. n_p):
+ * x_j += zc conj(p_j) (x_j at x + j*ldx), and a += (re^2, im^2) of zc
+ * when a is not NULL. Offsets are in lines; arrays interleaved. */
+static void acc_lines(double *a, double *x, size_t ldx, const double *zc, const double *const *p, size_t n_p,
+                      size_t kb, size_t n)
+{
+    const size_t o = 2 * kb;
+    size_t j = 0;
+    if (a) {
+        if (n_p >= 2) {
+            acc_auto2(a + o, x + o, x + ldx + o, zc + o, p[0] + o, p[1] + o, n);
+            j = 2;
+        } else {
+            acc_auto1(a + o, x + o, zc + o, p[0] + o, n);
+            j = 1;
         }
-        for (size_t t = 0; t < N; t++)
-            y[t] = (y[t] - mean) * w->win[t];
-        fftw_execute_dft_r2c(w->plan, y, w->fout + (size_t)r * w->ldz);
     }
-    fbs__spectra_accumulate(w->spec, (const double complex *)w->fout, w->ldz, w->n_ch * w->ldz, w->n_batch,
-                            w->n_threads);
-    w->n_batch = 0;
+    for (; j + 2 <= n_p; j += 2)
+        acc_cross2(x + j * ldx + o, x + (j + 1) * ldx + o, zc + o, p[j] + o, p[j + 1] + o, n);
+    if (j < n_p)
+        acc_cross1(x + j * ldx + o, zc + o, p[j] + o, n);
 }
 
-/* The segment buffer is full: copy it into a batch slot (or skip it). */
-static void take_segment(fbs_welch *w)
+/* Windows (detrended when asked) segment frames from two pieces: n1 from
+ * p1, the rest from p2. */
+WELCH_KERNEL
+static void window_copy(double *restrict y, const double *p1, size_t n1, const double *p2, const double *restrict win,
+                        size_t N, int detrend)
 {
-    const size_t N = w->o.nperseg;
-    if (w->n_skipped < w->o.skip_segments) {
-        w->n_skipped++;
-    } else {
-        double *slot = w->fin + w->n_batch * w->n_ch * w->ld_in;
-        for (size_t c = 0; c < w->n_ch; c++)
-            memcpy(slot + c * w->ld_in, w->seg + c * N, N * sizeof(double));
-        w->n_seg++;
-        if (++w->n_batch == w->batch)
-            flush_batch(w);
+    double mean = 0.0;
+    if (detrend) {
+        double s[4] = {0, 0, 0, 0}; /* chains by position in the segment: the same for any split */
+        for (size_t t = 0; t < n1; t++)
+            s[t & 3] += p1[t];
+        for (size_t t = n1; t < N; t++)
+            s[t & 3] += p2[t - n1];
+        mean = ((s[0] + s[1]) + (s[2] + s[3])) / (double)N;
+        for (size_t t = 0; t < n1; t++)
+            y[t] = (p1[t] - mean) * win[t];
+        for (size_t t = n1; t < N; t++)
+            y[t] = (p2[t - n1] - mean) * win[t];
+        return;
     }
-    size_t keep = N - w->step;
-    if (keep)
-        for (size_t c = 0; c < w->n_ch; c++)
-            memmove(w->seg + c * N, w->seg + c * N + w->step, keep * sizeof(double));
-    w->fill = keep;
+    for (size_t t = 0; t < n1; t++)
+        y[t] = p1[t] * win[t];
+    for (size_t t = n1; t < N; t++)
+        y[t] = p2[t - n1] * win[t];
 }
 
-fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *frames, size_t n_frames, size_t ld)
+/* Channel c of segment sg, windowed and transformed into row y. */
+static void transform(fbs_welch *w, const welch_seg *sg, size_t c, const double *data, size_t ld, double *y)
 {
-    if (!w || (!frames && n_frames))
-        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push: NULL argument");
-    if (w->finished)
-        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push: the estimator is already finished");
-    if (ld < w->n_ch)
-        return fbs_ctx_fail(ctx, FBS_ERR_DIM, "welch_push: frame stride %zu < %zu channels", ld, w->n_ch);
     const size_t N = w->o.nperseg;
-    size_t t = 0;
-    while (t < n_frames) {
-        size_t take = N - w->fill < n_frames - t ? N - w->fill : n_frames - t;
-        const size_t nc = w->n_ch;
-        double bad8[8] = {0}; /* v - v is NaN for NaN and Inf samples; 8 chains */
-        for (size_t i = 0; i < take; i++) {
-            const double *src = frames + (t + i) * ld;
-            double *dst = w->seg + w->fill + i;
-            for (size_t c = 0; c < nc; c++) {
-                bad8[c & 7] += src[c] - src[c];
-                dst[c * N] = src[c];
+    size_t n1 = sg->start < w->hn ? w->hn - sg->start : 0;
+    if (n1 > N)
+        n1 = N;
+    const double *p1 = w->hist + c * w->ldh + (n1 ? sg->start : 0);
+    const double *p2 = data + c * ld + (sg->start > w->hn ? sg->start - w->hn : 0);
+    window_copy(y, p1, n1, p2, w->win, N, w->o.detrend);
+    fftw_execute_dft_r2c(w->plan, y, (fftw_complex *)y);
+}
+
+/* Adds n_g segments (in order) of one lane: channel by channel, lines in
+ * tiles, each segment's terms added in turn as separate passes would. */
+static void work_group(fbs_welch *w, const welch_seg *const *g, size_t n_g, const double *data, size_t ld)
+{
+    const size_t nc = w->n_ch, ni = w->n_in, no = w->n_out, nl = w->nl, ldr = w->ldr, rows = w->rows;
+    const size_t two_nl = w->ldx;
+    welch_lane *ln = &w->lane[g[0]->lane];
+    double *cross = ln->acc, *autos = ln->acc + w->n_cross, *full = autos + w->n_auto;
+    for (size_t s = 0; s < n_g; s++)
+        for (size_t c = 0; c < (w->full_xx ? nc : ni); c++)
+            transform(w, g[s], c, data, ld, ln->buf + (s * rows + c) * ldr);
+    for (size_t c = 0; c < nc; c++) {
+        if (!w->full_xx && c >= ni)
+            for (size_t s = 0; s < n_g; s++)
+                transform(w, g[s], c, data, ld, ln->buf + (s * rows + ni) * ldr);
+        size_t zrow = w->full_xx || c < ni ? c : ni;
+        for (size_t kb = 0; kb < nl; kb += WELCH_TILE) {
+            size_t n = nl - kb < WELCH_TILE ? nl - kb : WELCH_TILE;
+            for (size_t s = 0; s < n_g; s++) {
+                const double *base = ln->buf + s * rows * ldr;
+                const double *p[8];
+                size_t j0 = 0;
+                for (; j0 < ni; j0 += 8) { /* references in batches of 8 partners */
+                    size_t np = ni - j0 < 8 ? ni - j0 : 8;
+                    for (size_t j = 0; j < np; j++)
+                        p[j] = base + (j0 + j) * ldr;
+                    acc_lines(j0 == 0 ? autos + c * two_nl : NULL, cross + (c * ni + j0) * two_nl, two_nl,
+                              base + zrow * ldr, p, np, kb, n);
+                }
             }
         }
-        double bad = bad8[0] + bad8[1] + bad8[2] + bad8[3] + bad8[4] + bad8[5] + bad8[6] + bad8[7];
-    if (bad != 0.0 || isnan(bad))
-            for (size_t i = 0; i < take; i++)
-                for (size_t c = 0; c < nc; c++) {
-                    double v = frames[(t + i) * ld + c];
-                    if (!isfinite(v))
-                        return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu", v,
-                                            w->frames_seen + t + i, c);
-                }
-        w->fill += take;
-        t += take;
-        if (w->fill == N)
-            take_segment(w);
     }
-    w->frames_seen += n_frames;
-    return FBS_OK;
+    if (w->full_xx)
+        for (size_t a = 0; a < no; a++)
+            for (size_t kb = 0; kb < nl; kb += WELCH_TILE) {
+                size_t n = nl - kb < WELCH_TILE ? nl - kb : WELCH_TILE;
+                for (size_t s = 0; s < n_g; s++) {
+                    const double *base = ln->buf + s * rows * ldr;
+                    const double *p[8];
+                    for (size_t b0 = 0; b0 < no; b0 += 8) {
+                        size_t np = no - b0 < 8 ? no - b0 : 8;
+                        for (size_t b = 0; b < np; b++)
+                            p[b] = base + (ni + b0 + b) * ldr;
+                        acc_lines(NULL, full + (a * no + b0) * two_nl, two_nl, base + (ni + a) * ldr, p, np, kb, n);
+                    }
+                }
+            }
+}
+
+/* Works on the gathered segments: lane l by thread l % threads, in
+ * groups of up to WELCH_GROUP of its segments, in order. */
+static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld)
+{
+    if (n_seg == 0)
+        return;
+    int nt = 1;
+#ifdef _OPENMP
+    nt = w->n_threads ? (int)w->n_threads : omp_get_max_threads();
+    if (nt > WELCH_LANES)
+        nt = WELCH_LANES;
+    if ((size_t)nt > n_seg)
+        nt = (int)n_seg;
+#pragma omp parallel num_threads(nt) if (nt > 1)
+#endif
+    {
+        size_t t = 0, T = 1;
+#ifdef _OPENMP
+        t = (size_t)omp_get_thread_num();
+        T = (size_t)omp_get_num_threads();
+#endif
+        for (size_t l = t; l < WELCH_LANES; l += T) {
+            const welch_seg *g[WELCH_GROUP];
+            size_t n_g = 0;
+            for (size_t i = 0; i < n_seg; i++) {
+                if (w->segs[i].lane != l)
+                    continue;
+                g[n_g++] = &w->segs[i];
+                if (n_g == WELCH_GROUP) {
+                    work_group(w, g, n_g, data, ld);
+                    n_g = 0;
+                }
+            }
+            if (n_g)
+                work_group(w, g, n_g, data, ld);
+        }
+    }
+    (void)nt;
+}
+
+/* Takes every segment complete in history + data (channel c's frame t of
+ * data at data[c*ld + t]), then keeps the frames from the next segment's
+ * start as the new history. */
+static void consume(fbs_welch *w, const double *data, size_t ld, size_t n)
+{
+    const size_t N = w->o.nperseg, avail = w->hn + n;
+    size_t next = 0, n_seg = 0;
+    while (next + N <= avail) {
+        if (w->n_skipped < w->o.skip_segments) {
+            w->n_skipped++;
+        } else {
+            w->segs[n_seg].start = next;
+            w->segs[n_seg].lane = w->n_seg % WELCH_LANES;
+            w->n_seg++;
+            if (++n_seg == WELCH_CHUNK) {
+                work_chunk(w, n_seg, data, ld);
+                n_seg = 0;
+            }
+        }
+        next += w->step;
+    }
+    work_chunk(w, n_seg, data, ld);
+    size_t keep = avail - next; /* < N */
+    for (size_t c = 0; c < w->n_ch; c++) {
+        double *h = w->hist + c * w->ldh;
+        const double *d = data + c * ld;
+        if (next >= w->hn) {
+            memcpy(h, d + (next - w->hn), keep * sizeof(double));
+        } else {
+            memmove(h, h + next, (w->hn - next) * sizeof(double));
+            memcpy(h + (w->hn - next), d, n * sizeof(double));
+        }
+    }
+    w->hn = keep;
 }
 
 /* Nonzero when every x[i] is finite (4 independent chains of v - v). */
@@ -231,6 +441,35 @@ static int all_finite(const double *x, size_t n)
     return (a0 + a1 + a2 + a3) == 0.0;
 }
 
+fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *frames, size_t n_frames, size_t ld)
+{
+    if (!w || (!frames && n_frames))
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push: NULL argument");
+    if (w->finished)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push: the estimator is already finished");
+    if (ld < w->n_ch)
+        return fbs_ctx_fail(ctx, FBS_ERR_DIM, "welch_push: frame stride %zu < %zu channels", ld, w->n_ch);
+    const size_t N = w->o.nperseg, nc = w->n_ch;
+    for (size_t t = 0; t < n_frames;) {
+        size_t take = n_frames - t < N ? n_frames - t : N;
+        for (size_t i = 0; i < take; i++) {
+            const double *src = frames + (t + i) * ld;
+            for (size_t c = 0; c < nc; c++)
+                w->stage[c * N + i] = src[c];
+        }
+        for (size_t c = 0; c < nc; c++)
+            if (!all_finite(w->stage + c * N, take))
+                for (size_t i = 0; i < take; i++)
+                    if (!isfinite(w->stage[c * N + i]))
+                        return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu",
+                                            w->stage[c * N + i], w->frames_seen + t + i, c);
+        consume(w, w->stage, N, take);
+        t += take;
+        w->frames_seen += take;
+    }
+    return FBS_OK;
+}
+
 fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data, size_t ld, size_t n_frames)
 {
     if (!w || (!data && n_frames))
@@ -245,19 +484,34 @@ fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data,
                 if (!isfinite(data[c * ld + t]))
                     return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu",
                                         data[c * ld + t], w->frames_seen + t, c);
-    const size_t N = w->o.nperseg;
-    size_t t = 0;
-    while (t < n_frames) {
-        size_t take = N - w->fill < n_frames - t ? N - w->fill : n_frames - t;
-        for (size_t c = 0; c < w->n_ch; c++)
-            memcpy(w->seg + c * N + w->fill, data + c * ld + t, take * sizeof(double));
-        w->fill += take;
-        t += take;
-        if (w->fill == N)
-            take_segment(w);
-    }
+    if (n_frames)
+        consume(w, data, ld, n_frames);
     w->frames_seen += n_frames;
     return FBS_OK;
+}
+
+/* Adds the lanes (in lane order) into the split spectra. */
+static void gather_lanes(fbs_welch *w)
+{
+    fbs_spectra *s = w->spec;
+    const size_t nl = w->nl, ldx = w->ldx, rows = w->n_ch * w->n_in, nf = w->full_xx ? w->n_out * w->n_out : 0;
+    for (size_t l = 0; l < WELCH_LANES; l++) {
+        const double *cross = w->lane[l].acc, *autos = cross + w->n_cross, *full = autos + w->n_auto;
+        for (size_t r = 0; r < rows; r++)
+            for (size_t k = 0; k < nl; k++) {
+                s->cross_re[r * nl + k] += cross[r * ldx + 2 * k];
+                s->cross_im[r * nl + k] += cross[r * ldx + 2 * k + 1];
+            }
+        for (size_t r = 0; r < w->n_ch; r++)
+            for (size_t k = 0; k < nl; k++)
+                s->autos[r * nl + k] += autos[r * ldx + 2 * k] + autos[r * ldx + 2 * k + 1];
+        for (size_t r = 0; r < nf; r++)
+            for (size_t k = 0; k < nl; k++) {
+                s->full_re[r * nl + k] += full[r * ldx + 2 * k];
+                s->full_im[r * nl + k] += full[r * ldx + 2 * k + 1];
+            }
+    }
+    s->n_avg = w->n_seg;
 }
 
 fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w)
@@ -266,12 +520,12 @@ fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_finish: NULL argument");
     if (w->finished)
         return FBS_OK;
-    flush_batch(w);
     w->finished = 1;
     if (w->n_seg == 0)
         return fbs_ctx_fail(ctx, FBS_ERR_RANGE,
                             "recording too short: %zu frames give no segment of %zu samples after skipping %zu",
                             w->frames_seen, w->o.nperseg, w->o.skip_segments);
+    gather_lanes(w);
     /* One-sided density, as scipy.signal.csd: 2 / (fs sum w^2), DC and
      * Nyquist (even N) not doubled. */
     fbs_spectra *s = w->spec;

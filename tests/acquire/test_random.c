@@ -113,3 +113,88 @@ FBS_TEST(random_two_shakers_match_truth)
     fbs_channel_table_destroy(t);
     fbs_ctx_destroy(ctx);
 }
+
+/* The same float32 samples in float WAVs (read as float, converted once)
+ * and in float64 HDF5 files (read as double) give bit-identical FRFs and
+ * coherences, with the channels of the table in another order than the
+ * files' and one channel ignored; a NaN in the ignored channel is no
+ * error, a NaN in a used channel names the file, sample and channel. */
+FBS_TEST(random_float_wav_equals_float64_hdf5)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    sim_system sys = sim_two_dof(FS, 40.0, 0.03, 110.0, 0.03);
+    sim_rng rng = {11, 0, 0};
+    size_t n = 10 * NPER + 77;
+    const char *tp = acq_path("float_eq.csv");
+    REQUIRE(acq_write_text(tp, "channel,name,role,dof,sensitivity,unit,full_scale_v\n"
+                               "3,acc a,response,a:z,100,g,\n5,tacho,ignore,,,,\n"
+                               "2,shaker B,force,b:z,2.25,N,\n4,acc b,response,b:-z,100,g,\n"
+                               "1,shaker A,force,a:z,2.5,N,\n") == 0);
+    fbs_channel_table *t = NULL;
+    REQUIRE_OK(ctx, fbs_channel_table_load(ctx, tp, &t));
+    /* two realisations (G_ff of full rank), each as WAV and as HDF5 */
+    const char *names[2][2] = {{"float_eq1.wav", "float_eq2.wav"}, {"float_eq1.h5", "float_eq2.h5"}};
+    double *fr = NULL;
+    for (int r = 0; r < 2; r++) {
+        free(fr);
+        fr = shaker_frames(&sys, &rng, n);
+        for (size_t i = 0; i < n * 5; i++)
+            fr[i] = (double)(float)fr[i];
+        fr[1234 * 5 + 4] = NAN; /* the ignored tacho channel */
+        REQUIRE_OK(ctx, acq_write_rec(ctx, acq_path(names[0][r]), FBS_REC_WAV_FLOAT, FS, 5, fr, n));
+        REQUIRE_OK(ctx, acq_write_rec(ctx, acq_path(names[1][r]), FBS_REC_HDF5_FLOAT64, FS, 5, fr, n));
+    }
+    fbs_welch_options o;
+    fbs_welch_options_default(&o);
+    o.nperseg = NPER;
+    o.noverlap = 0;
+    o.window = FBS_WINDOW_RECT;
+    o.skip_segments = 8; /* settling, as above: periodic steady state, no leakage */
+    fbs_frfset *set[2] = {NULL, NULL};
+    const fbs_channel_table *tabs[2] = {t, t};
+    for (int q = 0; q < 2; q++) {
+        fbs_recording *recs[2] = {NULL, NULL};
+        for (int r = 0; r < 2; r++)
+            REQUIRE_OK(ctx, fbs_recording_open(ctx, acq_path(names[q][r]), NULL, &recs[r]));
+        REQUIRE_OK(ctx, fbs_random_estimate(ctx, &o, FBS_EST_H1, 0, 0, recs, tabs, 2, &set[q]));
+        for (int r = 0; r < 2; r++)
+            fbs_recording_close(recs[r]);
+    }
+    size_t nf = fbs_frfset_n_freq(set[0]);
+    REQUIRE(nf == NPER / 2 && fbs_frfset_n_freq(set[1]) == nf);
+    CHECK(memcmp(fbs_frfset_data(set[0]), fbs_frfset_data(set[1]), nf * 4 * sizeof(double complex)) == 0);
+    CHECK(memcmp(fbs_frfset_coherence_const(set[0]), fbs_frfset_coherence_const(set[1]), nf * 4 * sizeof(double)) ==
+          0);
+    /* and they estimate the system: inputs by channel (a, b), the table's
+     * 2.5 mV/N for shaker A against the 2.25 mV/N it was made with */
+    CHECK_STR_EQ(fbs_frfset_input(set[0], 0), "a:z");
+    CHECK_STR_EQ(fbs_frfset_output(set[0], 0), "a:z");
+    double worst = 0, mx = 0;
+    for (size_t k = 0; k < 200; k++) {
+        double f = fbs_frfset_freq(set[0])[k];
+        double complex h = fbs_frfset_line(set[0], k)[0], tr = sim_frf(&sys, 0, 0, f) * (2.5 / 2.25);
+        worst = fmax(worst, cabs(h - tr));
+        mx = fmax(mx, cabs(tr));
+    }
+    CHECK(worst < 1e-5 * mx);
+    if (worst >= 1e-5 * mx)
+        fprintf(stderr, "float WAV vs truth: %g of %g\n", worst, mx);
+    fbs_frfset_destroy(set[0]);
+    fbs_frfset_destroy(set[1]);
+    /* a NaN in a used channel is an error naming file, sample and channel */
+    fr[4321 * 5 + 2] = NAN;
+    REQUIRE_OK(ctx, acq_write_rec(ctx, acq_path("float_eq_nan.wav"), FBS_REC_WAV_FLOAT, FS, 5, fr, n));
+    fbs_recording *rec = NULL;
+    REQUIRE_OK(ctx, fbs_recording_open(ctx, acq_path("float_eq_nan.wav"), NULL, &rec));
+    fbs_frfset *bad = NULL;
+    CHECK_INT_EQ(fbs_random_estimate(ctx, &o, FBS_EST_H1, 0, 0, &rec, tabs, 1, &bad), FBS_ERR_FORMAT);
+    CHECK(bad == NULL);
+    CHECK(strstr(fbs_ctx_message(ctx), "float_eq_nan.wav") != NULL);
+    CHECK(strstr(fbs_ctx_message(ctx), "sample 4321") != NULL);
+    CHECK(strstr(fbs_ctx_message(ctx), "channel 3") != NULL);
+    fbs_recording_close(rec);
+    fbs_channel_table_destroy(t);
+    free(fr);
+    fbs_ctx_destroy(ctx);
+}

@@ -161,3 +161,90 @@ FBS_TEST(estimate_h1_matches_scipy_rect)
 {
     compare_case(1024, 0, FBS_WINDOW_RECT, 0);
 }
+
+/* Spectra of one configuration, every line: G_ff, G_xf, diagonal and full
+ * G_xx, packed for comparison. */
+static double complex *all_lines(fbs_ctx *ctx, const fbs_spectra *s, size_t nl, size_t *n_out)
+{
+    const size_t per = NIN * NIN + NOUT * NIN + NOUT + NOUT * NOUT;
+    double complex *v = calloc(nl * per, sizeof *v);
+    if (!v)
+        return NULL;
+    for (size_t k = 0; k < nl; k++) {
+        double complex *p = v + k * per;
+        double gxx[NOUT];
+        if (fbs_spectra_line(ctx, s, k, p, p + NIN * NIN, gxx, p + NIN * NIN + NOUT * NIN + NOUT)) {
+            free(v);
+            return NULL;
+        }
+        for (int a = 0; a < NOUT; a++)
+            p[NIN * NIN + NOUT * NIN + a] = gxx[a];
+    }
+    *n_out = nl * per;
+    return v;
+}
+
+/* The same recording pushed interleaved or channel-major, in blocks of 1,
+ * 777, 5000 or all frames, with 1, 2 or 3 threads, gives bit-identical
+ * spectra (overlap not a divisor of the segment, mean removed, settling
+ * segments skipped, full G_xx): segments are summed in one fixed order. */
+FBS_TEST(estimate_welch_blocks_threads_layout_invariant)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    double *fr = make_frames();
+    double *planar = malloc(NS * NCH * sizeof *planar);
+    REQUIRE(fr && planar);
+    for (size_t t = 0; t < NS; t++)
+        for (int c = 0; c < NCH; c++)
+            planar[c * NS + t] = fr[t * NCH + c];
+    fbs_welch_options o;
+    fbs_welch_options_default(&o);
+    o.nperseg = 512;
+    o.noverlap = 200;
+    o.window = FBS_WINDOW_HANN;
+    o.detrend = 1;
+    o.skip_segments = 3;
+    o.sample_rate = 2048.0;
+    const struct {
+        int planar;
+        size_t block, threads;
+    } cfg[5] = {{0, NS, 1}, {1, 1, 1}, {0, 777, 2}, {1, 5000, 3}, {1, NS, 2}};
+    double complex *ref = NULL;
+    size_t n_ref = 0;
+    for (int q = 0; q < 5; q++) {
+        fbs_ctx_set_threads(ctx, cfg[q].threads);
+        fbs_welch *w = NULL;
+        REQUIRE_OK(ctx, fbs_welch_create(ctx, &o, NIN, NOUT, 1, &w));
+        for (size_t t = 0; t < NS; t += cfg[q].block) {
+            size_t n = NS - t < cfg[q].block ? NS - t : cfg[q].block;
+            if (cfg[q].planar) {
+                /* a block of a channel-major buffer: channel stride NS */
+                REQUIRE_OK(ctx, fbs_welch_push_planar(ctx, w, planar + t, NS, n));
+            } else {
+                REQUIRE_OK(ctx, fbs_welch_push(ctx, w, fr + t * NCH, n, NCH));
+            }
+        }
+        REQUIRE_OK(ctx, fbs_welch_finish(ctx, w));
+        CHECK_INT_EQ(fbs_welch_n_skipped(w), 3);
+        CHECK_INT_EQ(fbs_welch_n_segments(w), (NS - 200) / 312 - 3);
+        size_t n_v = 0;
+        double complex *v = all_lines(ctx, fbs_welch_spectra(w), 257, &n_v);
+        REQUIRE(v);
+        if (!ref) {
+            ref = v;
+            n_ref = n_v;
+        } else {
+            CHECK_INT_EQ(n_v, n_ref);
+            CHECK(memcmp(v, ref, n_v * sizeof *v) == 0);
+            free(v);
+        }
+        fbs_welch_destroy(w);
+    }
+    /* and the sums are not trivially equal: the spectra carry the signal */
+    CHECK(cabs(ref[0]) > 0.0 && cabs(ref[NIN * NIN + 1]) > 0.0);
+    free(ref);
+    free(planar);
+    free(fr);
+    fbs_ctx_destroy(ctx);
+}

@@ -119,8 +119,10 @@ FBS_API void fbs_welch_options_default(fbs_welch_options *o);
 
 typedef struct fbs_welch fbs_welch;
 
-/* Creates a streaming Welch estimator for n_in inputs and n_out outputs.
- * The FFTW plan and every workspace are made here, once. */
+/* Creates a streaming Welch estimator for n_in inputs and n_out outputs
+ * (each at most 4096). The FFTW plan and every workspace are made here,
+ * once. Segments are worked on by up to 2 threads (fbs_ctx_threads);
+ * results do not depend on the thread count or on the block sizes pushed. */
 FBS_API fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t n_in, size_t n_out,
                                     int full_xx, fbs_welch **out);
 FBS_API void fbs_welch_destroy(fbs_welch *w);
@@ -139,7 +141,8 @@ FBS_API fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const doubl
  * scipy does) and applies the density scaling. After this the spectra are
  * final and further pushes fail. FBS_ERR_RANGE when no segment was used. */
 FBS_API fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w);
-/* The accumulated spectra (owned by w), nperseg/2 + 1 lines at k * df. */
+/* The averaged spectra (owned by w), nperseg/2 + 1 lines at k * df;
+ * filled by fbs_welch_finish (empty before). */
 FBS_API const fbs_spectra *fbs_welch_spectra(const fbs_welch *w);
 FBS_API double fbs_welch_df(const fbs_welch *w);
 /* Segments accumulated and segments skipped so far. */

@@ -235,8 +235,17 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         printf("    (no resonance peak found)\n");
 }
 
+/* A pthreads OpenBLAS starts its worker threads when it is loaded; idle,
+ * they spin (sched_yield) for about 0.1 s of CPU before they sleep. fbs
+ * frf makes no threaded BLAS call (its per-line LAPACK work runs with
+ * OpenBLAS serial), so they are stopped at once; OpenBLAS starts them
+ * again on demand. Weak: absent with another BLAS. */
+extern int blas_thread_shutdown_(void) __attribute__((weak));
+
 int fbs_cmd_frf(int argc, char **argv)
 {
+    if (blas_thread_shutdown_)
+        blas_thread_shutdown_();
     static const struct option opts[] = {
         {"channels", required_argument, NULL, O_CHANNELS}, {"impact", no_argument, NULL, O_IMPACT},
         {"random", no_argument, NULL, O_RANDOM},           {"estimator", required_argument, NULL, O_ESTIMATOR},

@@ -52,9 +52,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     fbs__chanmap first = {0}, m = {0};
     fbs__reader rd = {0};
     fbs_welch *w = NULL;
-    fbs_spectra *total = NULL;
     fbs_frfset *set = NULL;
-    size_t n_seg = 0, n_skip = 0;
     fbs_welch_options o = *opts;
     fbs_status st = fbs__chanmap_build(ctx, tabs[0], recs[0], NULL, &first);
     if (st)
@@ -66,6 +64,9 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
                           "use H1 or Hv", first.n_in, first.n_out);
         goto done;
     }
+    /* one estimator for all files: every file is a new start, the sums go on */
+    if ((st = fbs_welch_create(ctx, &o, first.n_in, first.n_out, full, &w)))
+        goto done;
     for (size_t f = 0; f < n; f++) {
         const char *path = fbs_recording_path(recs[f]);
         if (fbs_recording_sample_rate(recs[f]) != o.sample_rate) {
@@ -81,10 +82,11 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
             goto done;
         }
         if ((st = fbs__chanmap_match(ctx, &m, path, first.labels, first.labels + first.n_in, first.order + first.n_in)) ||
-            (st = fbs_welch_create(ctx, &o, m.n_in, m.n_out, full, &w)) ||
-            (st = fbs_recording_rewind(ctx, recs[f])) || (st = fbs__reader_init(ctx, &rd, recs[f], &m)))
+            (f > 0 && (st = fbs_welch_restart(ctx, w))) || (st = fbs_recording_rewind(ctx, recs[f])) ||
+            (st = fbs__reader_init(ctx, &rd, recs[f], &m)))
             goto done;
         rd.planar = 1;
+        size_t seg0 = fbs_welch_n_segments(w), skip0 = fbs_welch_n_skipped(w);
         char what[300];
         snprintf(what, sizeof what, "%s", path);
         for (;;) {
@@ -98,27 +100,18 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
                 goto done;
             }
         }
-        st = fbs_welch_finish(ctx, w);
-        if (st == FBS_ERR_RANGE) {
-            fbs_ctx_prefix(ctx, "%s", path);
+        if (fbs_welch_n_segments(w) == seg0) {
+            st = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
+                              "%s: recording too short: %zu frames give no segment of %zu samples after skipping %zu",
+                              path, fbs_recording_n_frames(recs[f]), o.nperseg, fbs_welch_n_skipped(w) - skip0);
             goto done;
         }
-        if (st)
-            goto done;
-        n_seg += fbs_welch_n_segments(w);
-        n_skip += fbs_welch_n_skipped(w);
-        /* Every file's spectra carry the same density scaling, so sums merge. */
-        if (!total)
-            st = fbs_spectra_copy(ctx, fbs_welch_spectra(w), &total);
-        else
-            st = fbs_spectra_merge(ctx, total, fbs_welch_spectra(w));
-        if (st)
-            goto done;
-        fbs_welch_destroy(w);
-        w = NULL;
         fbs__reader_free(&rd);
         fbs__chanmap_free(&m);
     }
+    if ((st = fbs_welch_finish(ctx, w)))
+        goto done;
+    const fbs_spectra *total = fbs_welch_spectra(w);
     size_t k0, n_k;
     double df = o.sample_rate / (double)o.nperseg;
     if ((st = fbs__line_range(ctx, df, fbs_spectra_n_lines(total), fmin, fmax, &k0, &n_k)) ||
@@ -128,7 +121,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
         st = fbs_frfset_set_input(ctx, set, j, first.labels[j]);
     for (size_t i = 0; i < first.n_out && !st; i++)
         st = fbs_frfset_set_output(ctx, set, i, first.labels[first.n_in + i]);
-    if (st || (st = add_meta(ctx, set, &o, n_seg, n_skip, recs, tabs, n)))
+    if (st || (st = add_meta(ctx, set, &o, fbs_welch_n_segments(w), fbs_welch_n_skipped(w), recs, tabs, n)))
         goto done;
     int target = first.order[first.n_in];
     fbs__convert_rows(set, first.order + first.n_in, target);
@@ -138,7 +131,6 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     set = NULL;
 done:
     fbs_frfset_destroy(set);
-    fbs_spectra_destroy(total);
     fbs_welch_destroy(w);
     fbs__reader_free(&rd);
     fbs__chanmap_free(&m);

@@ -353,6 +353,21 @@ static int ws_alloc(line_ws *w, size_t ni, size_t no)
     return 1;
 }
 
+/* A X = B for a 2 x 2 A (column-major) and B 2 x nrhs (column-major,
+ * overwritten by X), by the adjugate; 0 when A is singular. */
+static int solve2(const double complex *a, double complex *b, size_t nrhs)
+{
+    double complex det = a[0] * a[3] - a[2] * a[1];
+    if (det == 0.0 || !isfinite(creal(det)) || !isfinite(cimag(det)))
+        return 0;
+    for (size_t r = 0; r < nrhs; r++) {
+        double complex b0 = b[2 * r], b1 = b[2 * r + 1];
+        b[2 * r] = (a[3] * b0 - a[2] * b1) / det;
+        b[2 * r + 1] = (a[0] * b1 - a[1] * b0) / det;
+    }
+    return 1;
+}
+
 /* H1 (no x ni) from gff, gxf; returns 0 when G_ff is singular. */
 static int solve_h1(line_ws *w, size_t ni, size_t no, double complex *h)
 {
@@ -369,7 +384,7 @@ static int solve_h1(line_ws *w, size_t ni, size_t no, double complex *h)
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
             w->rhs[j + a * ni] = conj(w->gxf[a + j * no]);
-    if (fbs__zgesv(ni, no, w->lu, ni, w->ipiv, w->rhs, ni) != FBS_OK)
+    if (ni == 2 ? !solve2(w->lu, w->rhs, no) : fbs__zgesv(ni, no, w->lu, ni, w->ipiv, w->rhs, ni) != FBS_OK)
         return 0;
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
@@ -391,7 +406,7 @@ static int solve_h2(line_ws *w, size_t ni, size_t no, double complex *h)
     /* H G_fx = G_xx  =>  G_xf H^H = G_xx (Hermitian); square n_out == n_in. */
     memcpy(w->lu, w->gxf, no * ni * sizeof *w->lu);
     memcpy(w->rhs, w->gfull, no * no * sizeof *w->rhs);
-    if (fbs__zgesv(no, no, w->lu, no, w->ipiv, w->rhs, no) != FBS_OK)
+    if (no == 2 ? !solve2(w->lu, w->rhs, no) : fbs__zgesv(no, no, w->lu, no, w->ipiv, w->rhs, no) != FBS_OK)
         return 0;
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
@@ -438,6 +453,11 @@ static double gff_condition(line_ws *w, size_t ni)
 {
     if (ni == 1)
         return creal(w->gff[0]) > 0.0 ? 1.0 : INFINITY;
+    if (ni == 2) { /* eigenvalues (a + d)/2 +- r; the small one as det / large */
+        double a = creal(w->gff[0]), d = creal(w->gff[3]), b2 = creal(w->gff[2] * conj(w->gff[2]));
+        double hi = 0.5 * (a + d) + sqrt(0.25 * (a - d) * (a - d) + b2), det = a * d - b2;
+        return det > 0.0 && hi > 0.0 ? hi * hi / det : INFINITY;
+    }
     for (size_t j = 0; j < ni; j++)
         for (size_t l = 0; l < ni; l++)
             w->herm[l + j * ni] = w->gff[l + j * ni];
@@ -516,7 +536,10 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
                             "use H1 or Hv", s->n_in, s->n_out);
     int failed = 0;
     const long n = (long)n_k;
-    int blas_saved = fbs__blas_serial_begin();
+    /* up to two inputs, H1, H2 and the condition are solved in closed
+     * form: no LAPACK call (and no wake-up of a threaded BLAS) */
+    int lapack = s->n_in > 2 || est == FBS_EST_HV;
+    int blas_saved = lapack ? fbs__blas_serial_begin() : 0;
 #ifdef _OPENMP
     size_t nt0 = fbs_ctx_threads(ctx);
     int nt = nt0 ? (int)nt0 : omp_get_max_threads();
@@ -540,7 +563,8 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
         if (ok)
             ws_free(&w);
     }
-    fbs__blas_serial_end(blas_saved);
+    if (lapack)
+        fbs__blas_serial_end(blas_saved);
     if (failed)
         return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "spectra_estimate: out of memory for line workspaces");
     return FBS_OK;

@@ -17,8 +17,12 @@
  * per group instead of once per segment. */
 #include <fftw3.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -60,6 +64,7 @@ struct fbs_welch {
     welch_seg segs[WELCH_CHUNK];
     fftw_plan plan;
     size_t n_seg, n_skipped, frames_seen;
+    size_t skipped_here; /* settling segments skipped since the last (re)start */
     int finished;
     fbs_spectra *spec;
     size_t n_threads;
@@ -77,6 +82,24 @@ void fbs_welch_options_default(fbs_welch_options *o)
 
 static size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
 
+/* Zeroed, 64-byte aligned block for free(); from 2 MiB on aligned to and
+ * advised for transparent huge pages: a few faults instead of one per
+ * 4 KiB page on first touch. */
+static void *big_zeroed(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+    void *p = NULL;
+    size_t align = bytes >= huge ? huge : 64;
+    if (bytes > SIZE_MAX - huge || posix_memalign(&p, align, bytes ? round_up(bytes, 64) : 64) != 0)
+        return NULL;
+#ifdef MADV_HUGEPAGE
+    if (bytes >= huge)
+        madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+    memset(p, 0, bytes);
+    return p;
+}
+
 void fbs_welch_destroy(fbs_welch *w)
 {
     if (!w)
@@ -85,7 +108,7 @@ void fbs_welch_destroy(fbs_welch *w)
         fftw_destroy_plan(w->plan);
     for (size_t l = 0; l < WELCH_LANES; l++) {
         fftw_free(w->lane[l].buf);
-        fftw_free(w->lane[l].acc);
+        free(w->lane[l].acc);
     }
     free(w->win);
     free(w->hist);
@@ -152,15 +175,17 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
     for (size_t i = 0; i < N; i++)
         w->wsum2 += w->win[i] * w->win[i];
     for (size_t l = 0; l < WELCH_LANES; l++) {
-        /* fftw_malloc: aligned for full-width vector loads and stores */
+        /* both 64-byte aligned for full-width vector loads and stores; the
+         * sums zeroed by calloc (fresh pages need no second clearing) */
         w->lane[l].buf = fftw_malloc(n_buf * sizeof(double));
-        w->lane[l].acc = fftw_malloc(w->acc_len * sizeof(double));
-        if (!w->lane[l].buf || !w->lane[l].acc) {
+        if (!w->lane[l].buf) {
             st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu spectra", w->n_ch);
             goto fail;
         }
-        memset(w->lane[l].buf, 0, n_buf * sizeof(double));
-        memset(w->lane[l].acc, 0, w->acc_len * sizeof(double));
+        if (!(w->lane[l].acc = big_zeroed(w->acc_len * sizeof(double)))) {
+            st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu spectra", w->n_ch);
+            goto fail;
+        }
     }
     /* rows are 64-byte aligned (ldr is a multiple of 8), as FFTW's new-array execute needs */
     w->plan = fftw_plan_dft_r2c_1d((int)N, w->lane[0].buf, (fftw_complex *)w->lane[0].buf, FFTW_ESTIMATE);
@@ -397,7 +422,8 @@ static void consume(fbs_welch *w, const double *data, size_t ld, size_t n)
     const size_t N = w->o.nperseg, avail = w->hn + n;
     size_t next = 0, n_seg = 0;
     while (next + N <= avail) {
-        if (w->n_skipped < w->o.skip_segments) {
+        if (w->skipped_here < w->o.skip_segments) {
+            w->skipped_here++;
             w->n_skipped++;
         } else {
             w->segs[n_seg].start = next;
@@ -487,6 +513,18 @@ fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data,
     if (n_frames)
         consume(w, data, ld, n_frames);
     w->frames_seen += n_frames;
+    return FBS_OK;
+}
+
+fbs_status fbs_welch_restart(fbs_ctx *ctx, fbs_welch *w)
+{
+    if (!w)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_restart: NULL argument");
+    if (w->finished)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_restart: the estimator is already finished");
+    w->hn = 0;
+    w->skipped_here = 0;
+    w->frames_seen = 0;
     return FBS_OK;
 }
 

@@ -137,6 +137,11 @@ FBS_API fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *fram
  * (ld >= n_frames). */
 FBS_API fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data, size_t ld,
                                          size_t n_frames);
+/* Starts a new recording of the same test: the frames pushed next do not
+ * continue the previous ones (a trailing partial segment is dropped and
+ * skip_segments settling segments are skipped again); the sums so far are
+ * kept. Frame numbers in messages count from here. */
+FBS_API fbs_status fbs_welch_restart(fbs_ctx *ctx, fbs_welch *w);
 /* Completes the accumulation (a trailing partial segment is dropped, as
  * scipy does) and applies the density scaling. After this the spectra are
  * final and further pushes fail. FBS_ERR_RANGE when no segment was used. */
@@ -145,7 +150,7 @@ FBS_API fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w);
  * filled by fbs_welch_finish (empty before). */
 FBS_API const fbs_spectra *fbs_welch_spectra(const fbs_welch *w);
 FBS_API double fbs_welch_df(const fbs_welch *w);
-/* Segments accumulated and segments skipped so far. */
+/* Segments accumulated and segments skipped so far (all recordings). */
 FBS_API size_t fbs_welch_n_segments(const fbs_welch *w);
 FBS_API size_t fbs_welch_n_skipped(const fbs_welch *w);
 

@@ -5,16 +5,13 @@
  *
  * Segments are read straight from the pushed blocks (and from a short
  * history of frames left over from the previous push), so samples are
- * copied once, by the window. Segment g is summed into accumulator lane
- * g % WELCH_LANES; lanes are worked on by different threads and added in
- * lane order at the end, so the result depends neither on the block sizes
- * pushed nor on the number of threads.
- *
- * Cache use: a lane takes up to WELCH_GROUP of its segments at a time and
- * goes through them channel by channel: the references' spectra of the
- * group, one channel's spectra and that channel's sums (5 doubles per line
- * for two references) stay in L2, and the sums are read from memory once
- * per group instead of once per segment. */
+ * copied once, by the window. Up to WELCH_GROUP consecutive segments are
+ * worked on together, channel by channel: the references' spectra of the
+ * group, one channel's spectra and that channel's sums stay in L2, and
+ * the sums are read from memory once per group instead of once per
+ * segment. Threads share a group by channels: each channel's sums belong
+ * to one thread and get the segments' terms in segment order, so results
+ * depend neither on the thread count nor on the block sizes pushed. */
 #include <fftw3.h>
 #include <math.h>
 #include <stdint.h>
@@ -30,22 +27,10 @@
 #include "estimate_internal.h"
 #include "fbs_internal.h"
 
-#define WELCH_LANES 2 /* fixed, so that threads never change the order of sums */
-#define WELCH_GROUP 4 /* segments of one lane worked on together */
-#define WELCH_CHUNK (WELCH_LANES * WELCH_GROUP * 4) /* segments gathered before work */
-#define WELCH_TILE 256 /* lines per pass of the accumulation kernels */
-
-typedef struct {
-    size_t start; /* first frame, counted from the start of the history */
-    size_t lane;
-} welch_seg;
-
-typedef struct {
-    double *buf; /* FFT rows of ldr doubles: windowed segment, then its spectrum in place;
-                  * row (s, j) of segment s of the group: refs j < n_in, then the channel being
-                  * worked on (or every channel when full_xx) */
-    double *acc; /* interleaved sums: crosses, then autos as (re^2, im^2), then full G_xx */
-} welch_lane;
+#define WELCH_GROUP 4        /* consecutive segments worked on together */
+#define WELCH_CHUNK 32       /* segments gathered before work */
+#define WELCH_TILE 256       /* lines per pass of the accumulation kernels */
+#define WELCH_MAX_THREADS 16 /* threads sharing a group */
 
 struct fbs_welch {
     fbs_welch_options o;
@@ -56,18 +41,22 @@ struct fbs_welch {
     double *hist;   /* n_ch rows of ldh: frames from the next segment's start on */
     size_t ldh, hn; /* hn < nperseg frames held */
     double *stage;  /* n_ch rows of nperseg: deinterleaved frames for fbs_welch_push */
-    size_t ldr;     /* doubles per FFT row, >= 2 * (nperseg / 2 + 1) */
-    size_t ldx;     /* doubles per row of sums, >= 2 * (nperseg / 2 + 1) */
-    size_t rows;    /* FFT rows per segment in a lane buffer: n_in + 1, or n_ch when full_xx */
-    size_t n_cross, n_auto, n_full, acc_len; /* accumulator sizes in doubles */
-    welch_lane lane[WELCH_LANES];
-    welch_seg segs[WELCH_CHUNK];
+    size_t ldr;     /* doubles per FFT row (windowed segment, then its spectrum in place) */
+    size_t ldx;     /* doubles per row of sums */
+    size_t n_shared; /* rows per segment kept for a whole group: the references (all channels for full G_xx) */
+    double *shared;  /* WELCH_GROUP * n_shared FFT rows, row (s, c) at (s * n_shared + c) * ldr */
+    double *priv;    /* per thread WELCH_GROUP FFT rows for the channel it works on */
+    size_t n_team;   /* threads that share a group */
+    /* sums, interleaved complex per line: crosses (c, j) at (c * n_in + j) * ldx, then autos c as
+     * (re^2, im^2), then full G_xx (a, b) */
+    double *acc;
+    size_t n_cross, n_auto, n_full, acc_len;
+    size_t starts[WELCH_CHUNK]; /* gathered segments: first frame, counted from the history's start */
     fftw_plan plan;
     size_t n_seg, n_skipped, frames_seen;
     size_t skipped_here; /* settling segments skipped since the last (re)start */
     int finished;
     fbs_spectra *spec;
-    size_t n_threads;
 };
 
 void fbs_welch_options_default(fbs_welch_options *o)
@@ -106,10 +95,9 @@ void fbs_welch_destroy(fbs_welch *w)
         return;
     if (w->plan)
         fftw_destroy_plan(w->plan);
-    for (size_t l = 0; l < WELCH_LANES; l++) {
-        fftw_free(w->lane[l].buf);
-        free(w->lane[l].acc);
-    }
+    fftw_free(w->shared);
+    fftw_free(w->priv);
+    free(w->acc);
     free(w->win);
     free(w->hist);
     free(w->stage);
@@ -133,9 +121,6 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: sample rate must be positive (got %g)", opts->sample_rate);
     if (n_in == 0 || n_out == 0)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: need at least one input and one output channel");
-    if (n_in > 4096 || n_out > 4096)
-        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch: at most 4096 inputs and 4096 outputs (got %zu and %zu)", n_in,
-                            n_out);
     fbs_welch *w = NULL;
     fbs_status st = fbs__calloc(ctx, 1, sizeof *w, &w);
     if (st)
@@ -148,21 +133,28 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
     w->full_xx = full_xx != 0;
     w->nl = N / 2 + 1;
     w->step = N - opts->noverlap;
-    /* row strides a little off powers of two: no cache-set aliasing between channels */
-    /* Row strides 64-byte aligned but away from multiples of 4 KiB, and
-     * different for spectra and sums: the kernels' streams then never
-     * alias in the low 12 address bits (store-to-load false dependences). */
+    /* Row strides 64-byte aligned (as FFTW's new-array execute and full
+     * vectors want) but away from multiples of 4 KiB, and different for
+     * spectra and sums: the kernels' streams never alias in the low 12
+     * address bits (store-to-load false dependences). */
     w->ldr = round_up(2 * w->nl, 512) + 200;
     w->ldx = round_up(2 * w->nl, 512) + 80;
     w->ldh = round_up(N, 512) + 136;
-    w->n_threads = fbs_ctx_threads(ctx);
-    size_t n_buf, n_hist, n_stage, two_nl = w->ldx;
-    w->rows = w->full_xx ? w->n_ch : n_in + 1;
-    if (!fbs__mul3(WELCH_GROUP * w->rows, w->ldr, 1, &n_buf) || !fbs__mul(w->n_ch, w->ldh, &n_hist) ||
-        !fbs__mul(w->n_ch, N, &n_stage) || !fbs__mul3(w->n_ch, n_in, two_nl, &w->n_cross) ||
-        !fbs__mul(w->n_ch, two_nl, &w->n_auto) || (w->full_xx && !fbs__mul3(n_out, n_out, two_nl, &w->n_full)) ||
+    size_t nt = fbs_ctx_threads(ctx);
+#ifdef _OPENMP
+    if (nt == 0)
+        nt = (size_t)omp_get_max_threads();
+#endif
+    w->n_team = nt < 1 ? 1 : nt > WELCH_MAX_THREADS ? WELCH_MAX_THREADS : nt;
+    w->n_shared = w->full_xx ? w->n_ch : n_in;
+    size_t n_sh, n_pr, n_hist, n_stage;
+    if (!fbs__mul3(WELCH_GROUP, w->n_shared, w->ldr, &n_sh) || !fbs__mul3(WELCH_GROUP, w->n_team, w->ldr, &n_pr) ||
+        !fbs__mul(w->n_ch, w->ldh, &n_hist) || !fbs__mul(w->n_ch, N, &n_stage) ||
+        !fbs__mul3(w->n_ch, n_in, w->ldx, &w->n_cross) || !fbs__mul(w->n_ch, w->ldx, &w->n_auto) ||
+        (w->full_xx && !fbs__mul3(n_out, n_out, w->ldx, &w->n_full)) ||
         !fbs__add(w->n_cross, w->n_auto, &w->acc_len) || !fbs__add(w->acc_len, w->n_full, &w->acc_len) ||
-        n_buf > SIZE_MAX / sizeof(double)) {
+        n_sh > SIZE_MAX / sizeof(double) || n_pr > SIZE_MAX / sizeof(double) ||
+        w->acc_len > SIZE_MAX / sizeof(double) / 2) {
         st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "welch: sizes overflow");
         goto fail;
     }
@@ -174,21 +166,14 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
         goto fail;
     for (size_t i = 0; i < N; i++)
         w->wsum2 += w->win[i] * w->win[i];
-    for (size_t l = 0; l < WELCH_LANES; l++) {
-        /* both 64-byte aligned for full-width vector loads and stores; the
-         * sums zeroed by calloc (fresh pages need no second clearing) */
-        w->lane[l].buf = fftw_malloc(n_buf * sizeof(double));
-        if (!w->lane[l].buf) {
-            st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu spectra", w->n_ch);
-            goto fail;
-        }
-        if (!(w->lane[l].acc = big_zeroed(w->acc_len * sizeof(double)))) {
-            st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for %zu spectra", w->n_ch);
-            goto fail;
-        }
+    w->shared = fftw_malloc(n_sh * sizeof(double));
+    w->priv = fftw_malloc(n_pr * sizeof(double));
+    w->acc = big_zeroed(w->acc_len * sizeof(double));
+    if (!w->shared || !w->priv || !w->acc) {
+        st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for the spectra of %zu channels", w->n_ch);
+        goto fail;
     }
-    /* rows are 64-byte aligned (ldr is a multiple of 8), as FFTW's new-array execute needs */
-    w->plan = fftw_plan_dft_r2c_1d((int)N, w->lane[0].buf, (fftw_complex *)w->lane[0].buf, FFTW_ESTIMATE);
+    w->plan = fftw_plan_dft_r2c_1d((int)N, w->shared, (fftw_complex *)w->shared, FFTW_ESTIMATE);
     if (!w->plan) {
         st = fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "welch: FFTW could not plan a length-%zu transform", N);
         goto fail;
@@ -312,106 +297,92 @@ static void window_copy(double *restrict y, const double *p1, size_t n1, const d
         y[t] = p2[t - n1] * win[t];
 }
 
-/* Channel c of segment sg, windowed and transformed into row y. */
-static void transform(fbs_welch *w, const welch_seg *sg, size_t c, const double *data, size_t ld, double *y)
+/* Channel c of the segment starting at frame `start` (from the history's
+ * start), windowed and transformed into row y. */
+static void transform(const fbs_welch *w, size_t start, size_t c, const double *data, size_t ld, double *y)
 {
     const size_t N = w->o.nperseg;
-    size_t n1 = sg->start < w->hn ? w->hn - sg->start : 0;
+    size_t n1 = start < w->hn ? w->hn - start : 0;
     if (n1 > N)
         n1 = N;
-    const double *p1 = w->hist + c * w->ldh + (n1 ? sg->start : 0);
-    const double *p2 = data + c * ld + (sg->start > w->hn ? sg->start - w->hn : 0);
+    const double *p1 = w->hist + c * w->ldh + (n1 ? start : 0);
+    const double *p2 = data + c * ld + (start > w->hn ? start - w->hn : 0);
     window_copy(y, p1, n1, p2, w->win, N, w->o.detrend);
     fftw_execute_dft_r2c(w->plan, y, (fftw_complex *)y);
 }
 
-/* Adds n_g segments (in order) of one lane: channel by channel, lines in
- * tiles, each segment's terms added in turn as separate passes would. */
-static void work_group(fbs_welch *w, const welch_seg *const *g, size_t n_g, const double *data, size_t ld)
+/* Channel c's sums over the group's spectra z[s] (s < n_g), lines in
+ * tiles, the segments' terms added in segment order in every tile. */
+static void accumulate_channel(fbs_welch *w, size_t c, const double *const *z, size_t n_g)
 {
-    const size_t nc = w->n_ch, ni = w->n_in, no = w->n_out, nl = w->nl, ldr = w->ldr, rows = w->rows;
-    const size_t two_nl = w->ldx;
-    welch_lane *ln = &w->lane[g[0]->lane];
-    double *cross = ln->acc, *autos = ln->acc + w->n_cross, *full = autos + w->n_auto;
-    for (size_t s = 0; s < n_g; s++)
-        for (size_t c = 0; c < (w->full_xx ? nc : ni); c++)
-            transform(w, g[s], c, data, ld, ln->buf + (s * rows + c) * ldr);
-    for (size_t c = 0; c < nc; c++) {
-        if (!w->full_xx && c >= ni)
-            for (size_t s = 0; s < n_g; s++)
-                transform(w, g[s], c, data, ld, ln->buf + (s * rows + ni) * ldr);
-        size_t zrow = w->full_xx || c < ni ? c : ni;
-        for (size_t kb = 0; kb < nl; kb += WELCH_TILE) {
-            size_t n = nl - kb < WELCH_TILE ? nl - kb : WELCH_TILE;
-            for (size_t s = 0; s < n_g; s++) {
-                const double *base = ln->buf + s * rows * ldr;
-                const double *p[8];
-                size_t j0 = 0;
-                for (; j0 < ni; j0 += 8) { /* references in batches of 8 partners */
-                    size_t np = ni - j0 < 8 ? ni - j0 : 8;
-                    for (size_t j = 0; j < np; j++)
-                        p[j] = base + (j0 + j) * ldr;
-                    acc_lines(j0 == 0 ? autos + c * two_nl : NULL, cross + (c * ni + j0) * two_nl, two_nl,
-                              base + zrow * ldr, p, np, kb, n);
-                }
+    const size_t ni = w->n_in, no = w->n_out, nl = w->nl, ldr = w->ldr, ldx = w->ldx, nsh = w->n_shared;
+    double *cross = w->acc + c * ni * ldx, *autos = w->acc + w->n_cross + c * ldx;
+    double *full = w->full_xx && c >= ni ? w->acc + w->n_cross + w->n_auto + (c - ni) * no * ldx : NULL;
+    for (size_t kb = 0; kb < nl; kb += WELCH_TILE) {
+        size_t n = nl - kb < WELCH_TILE ? nl - kb : WELCH_TILE;
+        for (size_t s = 0; s < n_g; s++) {
+            const double *row0 = w->shared + s * nsh * ldr;
+            const double *p[8];
+            for (size_t j0 = 0; j0 < ni; j0 += 8) { /* references, 8 partners at a time */
+                size_t np = ni - j0 < 8 ? ni - j0 : 8;
+                for (size_t j = 0; j < np; j++)
+                    p[j] = row0 + (j0 + j) * ldr;
+                acc_lines(j0 == 0 ? autos : NULL, cross + j0 * ldx, ldx, z[s], p, np, kb, n);
+            }
+            for (size_t b0 = 0; full && b0 < no; b0 += 8) { /* every output, for the full G_xx */
+                size_t np = no - b0 < 8 ? no - b0 : 8;
+                for (size_t b = 0; b < np; b++)
+                    p[b] = row0 + (ni + b0 + b) * ldr;
+                acc_lines(NULL, full + b0 * ldx, ldx, z[s], p, np, kb, n);
             }
         }
     }
-    if (w->full_xx)
-        for (size_t a = 0; a < no; a++)
-            for (size_t kb = 0; kb < nl; kb += WELCH_TILE) {
-                size_t n = nl - kb < WELCH_TILE ? nl - kb : WELCH_TILE;
-                for (size_t s = 0; s < n_g; s++) {
-                    const double *base = ln->buf + s * rows * ldr;
-                    const double *p[8];
-                    for (size_t b0 = 0; b0 < no; b0 += 8) {
-                        size_t np = no - b0 < 8 ? no - b0 : 8;
-                        for (size_t b = 0; b < np; b++)
-                            p[b] = base + (ni + b0 + b) * ldr;
-                        acc_lines(NULL, full + (a * no + b0) * two_nl, two_nl, base + (ni + a) * ldr, p, np, kb, n);
-                    }
-                }
-            }
 }
 
-/* Works on the gathered segments: lane l by thread l % threads, in
- * groups of up to WELCH_GROUP of its segments, in order. */
-static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld)
+/* Adds n_g consecutive segments: first the shared rows of every segment
+ * (references, or every channel for the full G_xx), then channel by
+ * channel; threads split both steps, each channel's sums with one thread. */
+static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const double *data, size_t ld)
 {
-    if (n_seg == 0)
-        return;
-    int nt = 1;
-#ifdef _OPENMP
-    nt = w->n_threads ? (int)w->n_threads : omp_get_max_threads();
-    if (nt > WELCH_LANES)
-        nt = WELCH_LANES;
-    if ((size_t)nt > n_seg)
-        nt = (int)n_seg;
+    const size_t nc = w->n_ch, nsh = w->n_shared, ldr = w->ldr;
+    const long n_sh = (long)(n_g * nsh);
+    int nt = (int)w->n_team;
 #pragma omp parallel num_threads(nt) if (nt > 1)
-#endif
     {
-        size_t t = 0, T = 1;
+        size_t tid = 0;
 #ifdef _OPENMP
-        t = (size_t)omp_get_thread_num();
-        T = (size_t)omp_get_num_threads();
+        tid = (size_t)omp_get_thread_num();
 #endif
-        for (size_t l = t; l < WELCH_LANES; l += T) {
-            const welch_seg *g[WELCH_GROUP];
-            size_t n_g = 0;
-            for (size_t i = 0; i < n_seg; i++) {
-                if (w->segs[i].lane != l)
-                    continue;
-                g[n_g++] = &w->segs[i];
-                if (n_g == WELCH_GROUP) {
-                    work_group(w, g, n_g, data, ld);
-                    n_g = 0;
+#pragma omp for schedule(static)
+        for (long q = 0; q < n_sh; q++)
+            transform(w, starts[(size_t)q / nsh], (size_t)q % nsh, data, ld, w->shared + (size_t)q * ldr);
+#pragma omp for schedule(dynamic, 1)
+        for (long cl = 0; cl < (long)nc; cl++) {
+            size_t c = (size_t)cl;
+            const double *z[WELCH_GROUP];
+            double *mine = w->priv + tid * WELCH_GROUP * ldr;
+            for (size_t s = 0; s < n_g; s++) {
+                if (c < nsh) {
+                    z[s] = w->shared + (s * nsh + c) * ldr;
+                } else {
+                    transform(w, starts[s], c, data, ld, mine + s * ldr);
+                    z[s] = mine + s * ldr;
                 }
             }
-            if (n_g)
-                work_group(w, g, n_g, data, ld);
+            accumulate_channel(w, c, z, n_g);
         }
     }
-    (void)nt;
+}
+
+/* Works on the gathered segments in consecutive groups of about equal size. */
+static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld)
+{
+    size_t n_groups = (n_seg + WELCH_GROUP - 1) / WELCH_GROUP;
+    for (size_t g = 0, first = 0; g < n_groups; g++) {
+        size_t end = n_seg * (g + 1) / n_groups;
+        work_group(w, w->starts + first, end - first, data, ld);
+        first = end;
+    }
 }
 
 /* Takes every segment complete in history + data (channel c's frame t of
@@ -426,8 +397,7 @@ static void consume(fbs_welch *w, const double *data, size_t ld, size_t n)
             w->skipped_here++;
             w->n_skipped++;
         } else {
-            w->segs[n_seg].start = next;
-            w->segs[n_seg].lane = w->n_seg % WELCH_LANES;
+            w->starts[n_seg] = next;
             w->n_seg++;
             if (++n_seg == WELCH_CHUNK) {
                 work_chunk(w, n_seg, data, ld);
@@ -528,27 +498,31 @@ fbs_status fbs_welch_restart(fbs_ctx *ctx, fbs_welch *w)
     return FBS_OK;
 }
 
-/* Adds the lanes (in lane order) into the split spectra. */
-static void gather_lanes(fbs_welch *w)
+/* The sums into the split spectra, one-sided (DC and, for even N,
+ * Nyquist not doubled), as scipy.signal.csd. */
+static void gather(fbs_welch *w)
 {
     fbs_spectra *s = w->spec;
-    const size_t nl = w->nl, ldx = w->ldx, rows = w->n_ch * w->n_in, nf = w->full_xx ? w->n_out * w->n_out : 0;
-    for (size_t l = 0; l < WELCH_LANES; l++) {
-        const double *cross = w->lane[l].acc, *autos = cross + w->n_cross, *full = autos + w->n_auto;
-        for (size_t r = 0; r < rows; r++)
-            for (size_t k = 0; k < nl; k++) {
-                s->cross_re[r * nl + k] += cross[r * ldx + 2 * k];
-                s->cross_im[r * nl + k] += cross[r * ldx + 2 * k + 1];
-            }
-        for (size_t r = 0; r < w->n_ch; r++)
-            for (size_t k = 0; k < nl; k++)
-                s->autos[r * nl + k] += autos[r * ldx + 2 * k] + autos[r * ldx + 2 * k + 1];
-        for (size_t r = 0; r < nf; r++)
-            for (size_t k = 0; k < nl; k++) {
-                s->full_re[r * nl + k] += full[r * ldx + 2 * k];
-                s->full_im[r * nl + k] += full[r * ldx + 2 * k + 1];
-            }
-    }
+    const size_t nl = w->nl, ldx = w->ldx, last = w->o.nperseg % 2 == 0 ? nl - 1 : nl;
+    const size_t rows = w->n_ch * w->n_in, nf = w->full_xx ? w->n_out * w->n_out : 0;
+    const double *cross = w->acc, *autos = cross + w->n_cross, *full = autos + w->n_auto;
+    for (size_t r = 0; r < rows; r++)
+        for (size_t k = 0; k < nl; k++) {
+            double f = k == 0 || k >= last ? 1.0 : 2.0;
+            s->cross_re[r * nl + k] = f * cross[r * ldx + 2 * k];
+            s->cross_im[r * nl + k] = f * cross[r * ldx + 2 * k + 1];
+        }
+    for (size_t r = 0; r < w->n_ch; r++)
+        for (size_t k = 0; k < nl; k++) {
+            double f = k == 0 || k >= last ? 1.0 : 2.0;
+            s->autos[r * nl + k] = f * (autos[r * ldx + 2 * k] + autos[r * ldx + 2 * k + 1]);
+        }
+    for (size_t r = 0; r < nf; r++)
+        for (size_t k = 0; k < nl; k++) {
+            double f = k == 0 || k >= last ? 1.0 : 2.0;
+            s->full_re[r * nl + k] = f * full[r * ldx + 2 * k];
+            s->full_im[r * nl + k] = f * full[r * ldx + 2 * k + 1];
+        }
     s->n_avg = w->n_seg;
 }
 
@@ -563,27 +537,9 @@ fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w)
         return fbs_ctx_fail(ctx, FBS_ERR_RANGE,
                             "recording too short: %zu frames give no segment of %zu samples after skipping %zu",
                             w->frames_seen, w->o.nperseg, w->o.skip_segments);
-    gather_lanes(w);
-    /* One-sided density, as scipy.signal.csd: 2 / (fs sum w^2), DC and
-     * Nyquist (even N) not doubled. */
-    fbs_spectra *s = w->spec;
-    size_t last = w->o.nperseg % 2 == 0 ? w->nl - 1 : w->nl;
-    size_t rows = s->n_ch * s->n_in;
-    for (size_t r = 0; r < rows; r++)
-        for (size_t k = 1; k < last; k++) {
-            s->cross_re[r * s->n_lines + k] *= 2.0;
-            s->cross_im[r * s->n_lines + k] *= 2.0;
-        }
-    for (size_t r = 0; r < s->n_ch; r++)
-        for (size_t k = 1; k < last; k++)
-            s->autos[r * s->n_lines + k] *= 2.0;
-    if (s->full_xx)
-        for (size_t r = 0; r < s->n_out * s->n_out; r++)
-            for (size_t k = 1; k < last; k++) {
-                s->full_re[r * s->n_lines + k] *= 2.0;
-                s->full_im[r * s->n_lines + k] *= 2.0;
-            }
-    fbs_spectra_scale(s, 1.0 / (w->o.sample_rate * w->wsum2));
+    gather(w);
+    /* density: 1 / (fs sum w^2) */
+    fbs_spectra_scale(w->spec, 1.0 / (w->o.sample_rate * w->wsum2));
     return FBS_OK;
 }
 

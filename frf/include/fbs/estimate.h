@@ -119,10 +119,10 @@ FBS_API void fbs_welch_options_default(fbs_welch_options *o);
 
 typedef struct fbs_welch fbs_welch;
 
-/* Creates a streaming Welch estimator for n_in inputs and n_out outputs
- * (each at most 4096). The FFTW plan and every workspace are made here,
- * once. Segments are worked on by up to 2 threads (fbs_ctx_threads);
- * results do not depend on the thread count or on the block sizes pushed. */
+/* Creates a streaming Welch estimator for n_in inputs and n_out outputs.
+ * The FFTW plan and every workspace are made here, once, for the thread
+ * count of ctx at this time (fbs_ctx_threads; 0: OpenMP's default).
+ * Results do not depend on the thread count or on the block sizes pushed. */
 FBS_API fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t n_in, size_t n_out,
                                     int full_xx, fbs_welch **out);
 FBS_API void fbs_welch_destroy(fbs_welch *w);

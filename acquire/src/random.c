@@ -4,6 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "acquire_internal.h"
 
@@ -42,6 +45,76 @@ static fbs_status add_meta(fbs_ctx *ctx, fbs_frfset *set, const fbs_welch_option
     return st;
 }
 
+/* Streams one recording through w. With several threads the next block
+ * is read (a task, with a context of its own) while the team works on the
+ * current one; the estimator takes the team's idle threads for its tasks. */
+static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, const fbs__chanmap *m)
+{
+    const char *path = fbs_recording_path(rec);
+    fbs__reader rd[2];
+    memset(rd, 0, sizeof rd);
+    fbs_ctx *rctx = NULL;
+    size_t nt = fbs_ctx_threads(ctx);
+#ifdef _OPENMP
+    if (nt == 0)
+        nt = (size_t)omp_get_max_threads();
+#else
+    nt = 1;
+#endif
+    fbs_status st = fbs__reader_init(ctx, &rd[0], rec, m);
+    if (!st && nt > 1 && !(st = fbs__reader_init(ctx, &rd[1], rec, m)) && fbs_ctx_create(&rctx) != FBS_OK)
+        st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "out of memory");
+    if (st)
+        goto done;
+    rd[0].planar = rd[1].planar = 1;
+    size_t got = 0;
+    if ((st = fbs__reader_next(ctx, &rd[0], path, &got)))
+        goto done;
+    if (nt <= 1) {
+        while (got) {
+            if ((st = fbs_welch_push_planar(ctx, w, rd[0].si, rd[0].ld, got))) {
+                fbs_ctx_prefix(ctx, "%s", path);
+                goto done;
+            }
+            if ((st = fbs__reader_next(ctx, &rd[0], path, &got)))
+                goto done;
+        }
+        goto done;
+    }
+    fbs_status st_read = FBS_OK;
+    const double total = (double)fbs_recording_n_frames(rec);
+#pragma omp parallel num_threads((int)nt)
+#pragma omp single
+    {
+        size_t cur = 0, pos = got;
+        while (!st && !st_read && got) {
+            fbs__reader *nx = &rd[1 - cur];
+            nx->pos = pos;
+            size_t got_next = 0;
+            fbs_status st_next = FBS_OK;
+#pragma omp task shared(st_next, got_next) firstprivate(nx)
+            st_next = fbs__reader_next(rctx, nx, path, &got_next);
+            st = fbs_welch_push_planar(ctx, w, rd[cur].si, rd[cur].ld, got);
+#pragma omp taskwait
+            if (total > 0)
+                fbs_ctx_progress(ctx, path, (double)pos / total);
+            st_read = st_next;
+            got = got_next;
+            pos += got;
+            cur = 1 - cur;
+        }
+    }
+    if (st)
+        fbs_ctx_prefix(ctx, "%s", path);
+    else if (st_read)
+        st = fbs_ctx_fail(ctx, st_read, "%s", fbs_ctx_message(rctx));
+done:
+    fbs_ctx_destroy(rctx);
+    fbs__reader_free(&rd[0]);
+    fbs__reader_free(&rd[1]);
+    return st;
+}
+
 fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_estimator est, double fmin,
                                double fmax, fbs_recording *const *recs, const fbs_channel_table *const *tabs, size_t n,
                                fbs_frfset **out)
@@ -50,7 +123,6 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "random_estimate: need at least one recording");
     *out = NULL;
     fbs__chanmap first = {0}, m = {0};
-    fbs__reader rd = {0};
     fbs_welch *w = NULL;
     fbs_frfset *set = NULL;
     fbs_welch_options o = *opts;
@@ -82,31 +154,17 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
             goto done;
         }
         if ((st = fbs__chanmap_match(ctx, &m, path, first.labels, first.labels + first.n_in, first.order + first.n_in)) ||
-            (f > 0 && (st = fbs_welch_restart(ctx, w))) || (st = fbs_recording_rewind(ctx, recs[f])) ||
-            (st = fbs__reader_init(ctx, &rd, recs[f], &m)))
+            (f > 0 && (st = fbs_welch_restart(ctx, w))) || (st = fbs_recording_rewind(ctx, recs[f])))
             goto done;
-        rd.planar = 1;
         size_t seg0 = fbs_welch_n_segments(w), skip0 = fbs_welch_n_skipped(w);
-        char what[300];
-        snprintf(what, sizeof what, "%s", path);
-        for (;;) {
-            size_t got = 0;
-            if ((st = fbs__reader_next(ctx, &rd, what, &got)))
-                goto done;
-            if (!got)
-                break;
-            if ((st = fbs_welch_push_planar(ctx, w, rd.si, rd.ld, got))) {
-                fbs_ctx_prefix(ctx, "%s", path);
-                goto done;
-            }
-        }
+        if ((st = stream_file(ctx, w, recs[f], &m)))
+            goto done;
         if (fbs_welch_n_segments(w) == seg0) {
             st = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
                               "%s: recording too short: %zu frames give no segment of %zu samples after skipping %zu",
                               path, fbs_recording_n_frames(recs[f]), o.nperseg, fbs_welch_n_skipped(w) - skip0);
             goto done;
         }
-        fbs__reader_free(&rd);
         fbs__chanmap_free(&m);
     }
     if ((st = fbs_welch_finish(ctx, w)))
@@ -132,7 +190,6 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
 done:
     fbs_frfset_destroy(set);
     fbs_welch_destroy(w);
-    fbs__reader_free(&rd);
     fbs__chanmap_free(&m);
     fbs__chanmap_free(&first);
     return st;

@@ -30,7 +30,7 @@
 #define WELCH_GROUP 4        /* consecutive segments worked on together */
 #define WELCH_CHUNK 32       /* segments gathered before work */
 #define WELCH_TILE 256       /* lines per pass of the accumulation kernels */
-#define WELCH_MAX_THREADS 16 /* threads sharing a group */
+#define WELCH_MAX_THREADS 64 /* threads sharing a group */
 
 struct fbs_welch {
     fbs_welch_options o;
@@ -374,15 +374,67 @@ static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const dou
     }
 }
 
-/* Works on the gathered segments in consecutive groups of about equal size. */
+#ifdef _OPENMP
+/* The same as work_group, as tasks of the team already running (a caller
+ * that overlaps its reading with this work): idle threads take them. */
+static void work_group_tasks(fbs_welch *w, const size_t *starts, size_t n_g, const double *data, size_t ld)
+{
+    const size_t nc = w->n_ch, nsh = w->n_shared, ldr = w->ldr;
+#pragma omp taskgroup
+    {
+        for (size_t q = 0; q < n_g * nsh; q++) {
+#pragma omp task firstprivate(q)
+            transform(w, starts[q / nsh], q % nsh, data, ld, w->shared + q * ldr);
+        }
+    }
+#pragma omp taskgroup
+    {
+        for (size_t c = 0; c < nc; c++) {
+            /* a task runs to its end on one thread (no scheduling point inside): its private rows are safe */
+#pragma omp task firstprivate(c)
+            {
+                const double *z[WELCH_GROUP];
+                double *mine = w->priv + (size_t)omp_get_thread_num() * WELCH_GROUP * ldr;
+                for (size_t s = 0; s < n_g; s++) {
+                    if (c < nsh) {
+                        z[s] = w->shared + (s * nsh + c) * ldr;
+                    } else {
+                        transform(w, starts[s], c, data, ld, mine + s * ldr);
+                        z[s] = mine + s * ldr;
+                    }
+                }
+                accumulate_channel(w, c, z, n_g);
+            }
+        }
+    }
+}
+#endif
+
+/* Works on the gathered segments in consecutive groups of about equal
+ * size: in a parallel region of its own, or, called from a team of at
+ * most n_team threads, as tasks of that team (else by this thread). */
 static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld)
 {
     size_t n_groups = (n_seg + WELCH_GROUP - 1) / WELCH_GROUP;
+    int mode = 0; /* 0: own region, 1: tasks, 2: this thread alone */
+#ifdef _OPENMP
+    if (omp_in_parallel())
+        mode = (size_t)omp_get_num_threads() <= w->n_team ? 1 : 2;
+#endif
+    size_t team = w->n_team;
+    if (mode == 2)
+        w->n_team = 1; /* work_group's region then has one thread: private rows 0 */
     for (size_t g = 0, first = 0; g < n_groups; g++) {
         size_t end = n_seg * (g + 1) / n_groups;
-        work_group(w, w->starts + first, end - first, data, ld);
+#ifdef _OPENMP
+        if (mode == 1)
+            work_group_tasks(w, w->starts + first, end - first, data, ld);
+        else
+#endif
+            work_group(w, w->starts + first, end - first, data, ld);
         first = end;
     }
+    w->n_team = team;
 }
 
 /* Takes every segment complete in history + data (channel c's frame t of

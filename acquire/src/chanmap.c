@@ -172,52 +172,56 @@ void fbs__reader_free(fbs__reader *rd)
 #define READER_KERNEL
 #endif
 
-/* Nonzero when every value is finite (v - v is NaN for NaN and Inf). */
+/* out[t*so] = in[t*nf] * f for t < n; returns the sum of v - v over the
+ * inputs: 0 when all are finite, NaN otherwise. */
 READER_KERNEL
-static int all_finite_f(const float *x, size_t n)
+static double scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n)
 {
-    float acc[16] = {0};
-    size_t i = 0;
-    for (; i + 16 <= n; i += 16)
-        for (int j = 0; j < 16; j++)
-            acc[j] += x[i + j] - x[i + j];
-    float s = 0;
-    for (; i < n; i++)
-        s += x[i] - x[i];
-    for (int j = 0; j < 16; j++)
-        s += acc[j];
-    return s == 0.0f;
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        double v0 = (double)in[t * nf], v1 = (double)in[(t + 1) * nf], v2 = (double)in[(t + 2) * nf],
+               v3 = (double)in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t * so] = v0 * f;
+        out[(t + 1) * so] = v1 * f;
+        out[(t + 2) * so] = v2 * f;
+        out[(t + 3) * so] = v3 * f;
+    }
+    for (; t < n; t++) {
+        double v = (double)in[t * nf];
+        b0 += v - v;
+        out[t * so] = v * f;
+    }
+    return (b0 + b1) + (b2 + b3);
 }
 
 READER_KERNEL
-static int all_finite_d(const double *x, size_t n)
+static double scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n)
 {
-    double acc[8] = {0};
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8)
-        for (int j = 0; j < 8; j++)
-            acc[j] += x[i + j] - x[i + j];
-    double s = 0;
-    for (; i < n; i++)
-        s += x[i] - x[i];
-    for (int j = 0; j < 8; j++)
-        s += acc[j];
-    return s == 0.0;
-}
-
-/* out[t*so] = in[t*nf] * f for t < n */
-READER_KERNEL
-static void scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n)
-{
-    for (size_t t = 0; t < n; t++)
-        out[t * so] = (double)in[t * nf] * f;
-}
-
-READER_KERNEL
-static void scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n)
-{
-    for (size_t t = 0; t < n; t++)
-        out[t * so] = in[t * nf] * f;
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        double v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf],
+               v3 = in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t * so] = v0 * f;
+        out[(t + 1) * so] = v1 * f;
+        out[(t + 2) * so] = v2 * f;
+        out[(t + 3) * so] = v3 * f;
+    }
+    for (; t < n; t++) {
+        double v = in[t * nf];
+        b0 += v - v;
+        out[t * so] = v * f;
+    }
+    return (b0 + b1) + (b2 + b3);
 }
 
 fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, size_t *got)
@@ -230,8 +234,21 @@ fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, siz
     size_t n = *got, nf = m->n_file_ch, nc = m->n_ch;
     const size_t *src = m->src;
     const double *f = m->to_si;
-    /* a non-finite value anywhere sends us to the exact check of the used channels */
-    if (!(rd->rawf ? all_finite_f(rd->rawf, n * nf) : all_finite_d(rd->raw, n * nf)))
+    /* tiles of frames small enough for L1, one channel at a time */
+    const size_t tile = 128, so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
+    double bad = 0.0;
+    for (size_t t0 = 0; t0 < n; t0 += tile) {
+        size_t tn = n - t0 < tile ? n - t0 : tile;
+        for (size_t c = 0; c < nc; c++) {
+            double *out = rd->si + c * sc + t0 * so;
+            if (rd->rawf)
+                bad += scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
+            else
+                bad += scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);
+        }
+    }
+    /* a non-finite value in a used channel: find the first, in frame order */
+    if (bad != 0.0 || isnan(bad))
         for (size_t t = 0; t < n; t++)
             for (size_t c = 0; c < nc; c++) {
                 double v = rd->rawf ? rd->rawf[t * nf + src[c]] : rd->raw[t * nf + src[c]];
@@ -241,18 +258,6 @@ fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, siz
                                         (double)(rd->pos + t) / fbs_recording_sample_rate(rd->rec), src[c] + 1,
                                         m->names[c], isnan(v) ? "NaN" : "infinite");
             }
-    /* tiles of frames small enough for L1, one channel at a time */
-    const size_t tile = 128, so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
-    for (size_t t0 = 0; t0 < n; t0 += tile) {
-        size_t tn = n - t0 < tile ? n - t0 : tile;
-        for (size_t c = 0; c < nc; c++) {
-            double *out = rd->si + c * sc + t0 * so;
-            if (rd->rawf)
-                scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
-            else
-                scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);
-        }
-    }
     rd->pos += n;
     size_t total = fbs_recording_n_frames(rd->rec);
     if (n && total)

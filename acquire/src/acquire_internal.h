@@ -38,14 +38,17 @@ typedef struct {
     const fbs__chanmap *map;
     double *raw, *si; /* block buffers (raw unused when rawf is set) */
     float *rawf;      /* raw block of a float32 recording */
+    float *sif;       /* planar float32 recordings: the used channels, not yet scaled */
     size_t block, ld, pos; /* ld: channel stride of the planar layout */
-    int planar;       /* si channel-major: channel c at si + c * ld */
+    int planar;       /* si channel-major: channel c at si + c * ld; for a float32 recording
+                       * sif instead (raw values: channel c in SI is sif[c*ld + t] * map->to_si[c]) */
 } fbs__reader;
 
 fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, const fbs__chanmap *map);
 void fbs__reader_free(fbs__reader *rd);
 /* Next block of SI frames (rd->si, map->n_ch per frame, or channel-major
- * with stride rd->ld when rd->planar is set); *got 0 at end.
+ * with stride rd->ld when rd->planar is set; planar float32 recordings
+ * fill rd->sif with the raw values instead); *got 0 at end.
  * NaN/Inf in a used channel fails with FBS_ERR_FORMAT naming the file,
  * frame (sample) and channel. Reports progress on ctx. */
 fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, size_t *got);

@@ -143,10 +143,12 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
     if (!fbs__mul(rd->block, map->n_file_ch, &nr) || !fbs__mul(rd->ld, map->n_ch, &ns))
         return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "reader: sizes overflow");
     fbs_status st;
-    if (fbs__recording_float_exact(rec))
-        st = fbs__calloc(ctx, nr, sizeof(float), &rd->rawf);
-    else
+    if (fbs__recording_float_exact(rec)) {
+        if (!(st = fbs__calloc(ctx, nr, sizeof(float), &rd->rawf)))
+            st = fbs__calloc(ctx, ns, sizeof(float), &rd->sif); /* pages touched only when used */
+    } else {
         st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw);
+    }
     if (st || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
         fbs__reader_free(rd);
         return st;
@@ -158,9 +160,10 @@ void fbs__reader_free(fbs__reader *rd)
 {
     free(rd->raw);
     free(rd->rawf);
+    free(rd->sif);
     free(rd->si);
     rd->raw = rd->si = NULL;
-    rd->rawf = NULL;
+    rd->rawf = rd->sif = NULL;
 }
 
 /* Block kernels: vectorised at any -O. */
@@ -195,6 +198,31 @@ static double scale_f(double *restrict out, size_t so, const float *restrict in,
         double v = (double)in[t * nf];
         b0 += v - v;
         out[t * so] = v * f;
+    }
+    return (b0 + b1) + (b2 + b3);
+}
+
+/* out[t] = in[t*nf] for t < n; returns the sum of v - v (0 when finite). */
+READER_KERNEL
+static float gather_f(float *restrict out, const float *restrict in, size_t nf, size_t n)
+{
+    float b0 = 0.0f, b1 = 0.0f, b2 = 0.0f, b3 = 0.0f;
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        float v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf], v3 = in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t] = v0;
+        out[t + 1] = v1;
+        out[t + 2] = v2;
+        out[t + 3] = v3;
+    }
+    for (; t < n; t++) {
+        float v = in[t * nf];
+        b0 += v - v;
+        out[t] = v;
     }
     return (b0 + b1) + (b2 + b3);
 }
@@ -241,7 +269,9 @@ fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, siz
         size_t tn = n - t0 < tile ? n - t0 : tile;
         for (size_t c = 0; c < nc; c++) {
             double *out = rd->si + c * sc + t0 * so;
-            if (rd->rawf)
+            if (rd->rawf && rd->planar)
+                bad += gather_f(rd->sif + c * rd->ld + t0, rd->rawf + t0 * nf + src[c], nf, tn);
+            else if (rd->rawf)
                 bad += scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
             else
                 bad += scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);

@@ -45,6 +45,15 @@ static fbs_status add_meta(fbs_ctx *ctx, fbs_frfset *set, const fbs_welch_option
     return st;
 }
 
+/* Pushes the reader's block: float32 recordings as floats with the
+ * calibration applied by the estimator, others as SI doubles. */
+static fbs_status push_block(fbs_ctx *ctx, fbs_welch *w, const fbs__reader *rd, size_t got)
+{
+    if (rd->sif && rd->planar)
+        return fbs_welch_push_planar_f32(ctx, w, rd->sif, rd->ld, got, rd->map->to_si);
+    return fbs_welch_push_planar(ctx, w, rd->si, rd->ld, got);
+}
+
 /* Streams one recording through w. With several threads the next block
  * is read (a task, with a context of its own) while the team works on the
  * current one; the estimator takes the team's idle threads for its tasks. */
@@ -72,7 +81,7 @@ static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, co
         goto done;
     if (nt <= 1) {
         while (got) {
-            if ((st = fbs_welch_push_planar(ctx, w, rd[0].si, rd[0].ld, got))) {
+            if ((st = push_block(ctx, w, &rd[0], got))) {
                 fbs_ctx_prefix(ctx, "%s", path);
                 goto done;
             }
@@ -94,7 +103,7 @@ static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, co
             fbs_status st_next = FBS_OK;
 #pragma omp task shared(st_next, got_next) firstprivate(nx)
             st_next = fbs__reader_next(rctx, nx, path, &got_next);
-            st = fbs_welch_push_planar(ctx, w, rd[cur].si, rd[cur].ld, got);
+            st = push_block(ctx, w, &rd[cur], got);
 #pragma omp taskwait
             if (total > 0)
                 fbs_ctx_progress(ctx, path, (double)pos / total);

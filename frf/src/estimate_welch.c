@@ -59,6 +59,15 @@ struct fbs_welch {
     fbs_spectra *spec;
 };
 
+/* A pushed block, channel-major: channel c's frame t at d[c*ld + t], or
+ * at f[c*ld + t] * scale[c] (converted to double first) for float data. */
+typedef struct {
+    const double *d;
+    const float *f;
+    const double *scale;
+    size_t ld;
+} welch_data;
+
 void fbs_welch_options_default(fbs_welch_options *o)
 {
     if (!o)
@@ -297,17 +306,54 @@ static void window_copy(double *restrict y, const double *p1, size_t n1, const d
         y[t] = p2[t - n1] * win[t];
 }
 
+/* The same with the second piece float data times a scale: each value
+ * is ((double)p2[t] * scale), as the history holds it. */
+WELCH_KERNEL
+static void window_copy_f(double *restrict y, const double *p1, size_t n1, const float *p2, double scale,
+                          const double *restrict win, size_t N, int detrend)
+{
+    double mean = 0.0;
+    if (detrend) {
+        double s[4] = {0, 0, 0, 0};
+        for (size_t t = 0; t < n1; t++)
+            s[t & 3] += p1[t];
+        for (size_t t = n1; t < N; t++)
+            s[t & 3] += (double)p2[t - n1] * scale;
+        mean = ((s[0] + s[1]) + (s[2] + s[3])) / (double)N;
+        for (size_t t = 0; t < n1; t++)
+            y[t] = (p1[t] - mean) * win[t];
+        for (size_t t = n1; t < N; t++)
+            y[t] = ((double)p2[t - n1] * scale - mean) * win[t];
+        return;
+    }
+    for (size_t t = 0; t < n1; t++)
+        y[t] = p1[t] * win[t];
+    for (size_t t = n1; t < N; t++)
+        y[t] = ((double)p2[t - n1] * scale) * win[t];
+}
+
+/* dst[t] = (double)src[t] * scale */
+WELCH_KERNEL
+static void convert_f(double *restrict dst, const float *restrict src, double scale, size_t n)
+{
+    for (size_t t = 0; t < n; t++)
+        dst[t] = (double)src[t] * scale;
+}
+
 /* Channel c of the segment starting at frame `start` (from the history's
  * start), windowed and transformed into row y. */
-static void transform(const fbs_welch *w, size_t start, size_t c, const double *data, size_t ld, double *y)
+static void transform(const fbs_welch *w, size_t start, size_t c, const welch_data *d, double *y)
 {
     const size_t N = w->o.nperseg;
     size_t n1 = start < w->hn ? w->hn - start : 0;
     if (n1 > N)
         n1 = N;
     const double *p1 = w->hist + c * w->ldh + (n1 ? start : 0);
-    const double *p2 = data + c * ld + (start > w->hn ? start - w->hn : 0);
-    window_copy(y, p1, n1, p2, w->win, N, w->o.detrend);
+    size_t o2 = c * d->ld + (start > w->hn ? start - w->hn : 0);
+    if (d->f)
+        window_copy_f(y, p1, n1, d->f + o2, d->scale ? d->scale[c] : 1.0, w->win, N, w->o.detrend);
+    else
+        window_copy(y, p1, n1, d->d + o2, w->win, N, w->o.detrend);
     fftw_execute_dft_r2c(w->plan, y, (fftw_complex *)y);
 }
 
@@ -342,7 +388,7 @@ static void accumulate_channel(fbs_welch *w, size_t c, const double *const *z, s
 /* Adds n_g consecutive segments: first the shared rows of every segment
  * (references, or every channel for the full G_xx), then channel by
  * channel; threads split both steps, each channel's sums with one thread. */
-static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const double *data, size_t ld)
+static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const welch_data *d)
 {
     const size_t nc = w->n_ch, nsh = w->n_shared, ldr = w->ldr;
     const long n_sh = (long)(n_g * nsh);
@@ -355,7 +401,7 @@ static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const dou
 #endif
 #pragma omp for schedule(static)
         for (long q = 0; q < n_sh; q++)
-            transform(w, starts[(size_t)q / nsh], (size_t)q % nsh, data, ld, w->shared + (size_t)q * ldr);
+            transform(w, starts[(size_t)q / nsh], (size_t)q % nsh, d, w->shared + (size_t)q * ldr);
 #pragma omp for schedule(dynamic, 1)
         for (long cl = 0; cl < (long)nc; cl++) {
             size_t c = (size_t)cl;
@@ -365,7 +411,7 @@ static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const dou
                 if (c < nsh) {
                     z[s] = w->shared + (s * nsh + c) * ldr;
                 } else {
-                    transform(w, starts[s], c, data, ld, mine + s * ldr);
+                    transform(w, starts[s], c, d, mine + s * ldr);
                     z[s] = mine + s * ldr;
                 }
             }
@@ -377,14 +423,14 @@ static void work_group(fbs_welch *w, const size_t *starts, size_t n_g, const dou
 #ifdef _OPENMP
 /* The same as work_group, as tasks of the team already running (a caller
  * that overlaps its reading with this work): idle threads take them. */
-static void work_group_tasks(fbs_welch *w, const size_t *starts, size_t n_g, const double *data, size_t ld)
+static void work_group_tasks(fbs_welch *w, const size_t *starts, size_t n_g, const welch_data *d)
 {
     const size_t nc = w->n_ch, nsh = w->n_shared, ldr = w->ldr;
 #pragma omp taskgroup
     {
         for (size_t q = 0; q < n_g * nsh; q++) {
 #pragma omp task firstprivate(q)
-            transform(w, starts[q / nsh], q % nsh, data, ld, w->shared + q * ldr);
+            transform(w, starts[q / nsh], q % nsh, d, w->shared + q * ldr);
         }
     }
 #pragma omp taskgroup
@@ -399,7 +445,7 @@ static void work_group_tasks(fbs_welch *w, const size_t *starts, size_t n_g, con
                     if (c < nsh) {
                         z[s] = w->shared + (s * nsh + c) * ldr;
                     } else {
-                        transform(w, starts[s], c, data, ld, mine + s * ldr);
+                        transform(w, starts[s], c, d, mine + s * ldr);
                         z[s] = mine + s * ldr;
                     }
                 }
@@ -413,7 +459,7 @@ static void work_group_tasks(fbs_welch *w, const size_t *starts, size_t n_g, con
 /* Works on the gathered segments in consecutive groups of about equal
  * size: in a parallel region of its own, or, called from a team of at
  * most n_team threads, as tasks of that team (else by this thread). */
-static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld)
+static void work_chunk(fbs_welch *w, size_t n_seg, const welch_data *d)
 {
     size_t n_groups = (n_seg + WELCH_GROUP - 1) / WELCH_GROUP;
     int mode = 0; /* 0: own region, 1: tasks, 2: this thread alone */
@@ -428,19 +474,18 @@ static void work_chunk(fbs_welch *w, size_t n_seg, const double *data, size_t ld
         size_t end = n_seg * (g + 1) / n_groups;
 #ifdef _OPENMP
         if (mode == 1)
-            work_group_tasks(w, w->starts + first, end - first, data, ld);
+            work_group_tasks(w, w->starts + first, end - first, d);
         else
 #endif
-            work_group(w, w->starts + first, end - first, data, ld);
+            work_group(w, w->starts + first, end - first, d);
         first = end;
     }
     w->n_team = team;
 }
 
-/* Takes every segment complete in history + data (channel c's frame t of
- * data at data[c*ld + t]), then keeps the frames from the next segment's
- * start as the new history. */
-static void consume(fbs_welch *w, const double *data, size_t ld, size_t n)
+/* Takes every segment complete in history + data, then keeps the frames
+ * from the next segment's start as the new history (in double, scaled). */
+static void consume(fbs_welch *w, const welch_data *d, size_t n)
 {
     const size_t N = w->o.nperseg, avail = w->hn + n;
     size_t next = 0, n_seg = 0;
@@ -452,23 +497,25 @@ static void consume(fbs_welch *w, const double *data, size_t ld, size_t n)
             w->starts[n_seg] = next;
             w->n_seg++;
             if (++n_seg == WELCH_CHUNK) {
-                work_chunk(w, n_seg, data, ld);
+                work_chunk(w, n_seg, d);
                 n_seg = 0;
             }
         }
         next += w->step;
     }
-    work_chunk(w, n_seg, data, ld);
+    work_chunk(w, n_seg, d);
     size_t keep = avail - next; /* < N */
     for (size_t c = 0; c < w->n_ch; c++) {
         double *h = w->hist + c * w->ldh;
-        const double *d = data + c * ld;
-        if (next >= w->hn) {
-            memcpy(h, d + (next - w->hn), keep * sizeof(double));
-        } else {
+        size_t from = next >= w->hn ? next - w->hn : 0, to = 0;
+        if (next < w->hn) {
             memmove(h, h + next, (w->hn - next) * sizeof(double));
-            memcpy(h + (w->hn - next), d, n * sizeof(double));
+            to = w->hn - next;
         }
+        if (d->f)
+            convert_f(h + to, d->f + c * d->ld + from, d->scale ? d->scale[c] : 1.0, keep - to);
+        else
+            memcpy(h + to, d->d + c * d->ld + from, (keep - to) * sizeof(double));
     }
     w->hn = keep;
 }
@@ -511,7 +558,8 @@ fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *frames, size
                     if (!isfinite(w->stage[c * N + i]))
                         return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu",
                                             w->stage[c * N + i], w->frames_seen + t + i, c);
-        consume(w, w->stage, N, take);
+        welch_data d = {w->stage, NULL, NULL, N};
+        consume(w, &d, take);
         t += take;
         w->frames_seen += take;
     }
@@ -532,8 +580,53 @@ fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data,
                 if (!isfinite(data[c * ld + t]))
                     return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu",
                                         data[c * ld + t], w->frames_seen + t, c);
-    if (n_frames)
-        consume(w, data, ld, n_frames);
+    if (n_frames) {
+        welch_data d = {data, NULL, NULL, ld};
+        consume(w, &d, n_frames);
+    }
+    w->frames_seen += n_frames;
+    return FBS_OK;
+}
+
+/* Nonzero when every x[i] is finite (v - v is NaN for NaN and Inf). */
+WELCH_KERNEL
+static int all_finite_f(const float *x, size_t n)
+{
+    float a[16] = {0};
+    size_t i = 0;
+    for (; i + 16 <= n; i += 16)
+        for (int j = 0; j < 16; j++)
+            a[j] += x[i + j] - x[i + j];
+    float s = 0;
+    for (; i < n; i++)
+        s += x[i] - x[i];
+    for (int j = 0; j < 16; j++)
+        s += a[j];
+    return s == 0.0f;
+}
+
+fbs_status fbs_welch_push_planar_f32(fbs_ctx *ctx, fbs_welch *w, const float *data, size_t ld, size_t n_frames,
+                                     const double *scale)
+{
+    if (!w || (!data && n_frames))
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push_planar_f32: NULL argument");
+    if (w->finished)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push_planar_f32: the estimator is already finished");
+    if (ld < n_frames)
+        return fbs_ctx_fail(ctx, FBS_ERR_DIM, "welch_push_planar_f32: channel stride %zu < %zu frames", ld, n_frames);
+    for (size_t c = 0; scale && c < w->n_ch; c++)
+        if (!isfinite(scale[c]))
+            return fbs_ctx_fail(ctx, FBS_ERR_ARG, "welch_push_planar_f32: scale of channel %zu is %g", c, scale[c]);
+    for (size_t c = 0; c < w->n_ch; c++)
+        if (!all_finite_f(data + c * ld, n_frames))
+            for (size_t t = 0; t < n_frames; t++)
+                if (!isfinite(data[c * ld + t]))
+                    return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "non-finite sample (%g) at frame %zu, channel %zu",
+                                        (double)data[c * ld + t], w->frames_seen + t, c);
+    if (n_frames) {
+        welch_data d = {NULL, data, scale, ld};
+        consume(w, &d, n_frames);
+    }
     w->frames_seen += n_frames;
     return FBS_OK;
 }

@@ -248,3 +248,71 @@ FBS_TEST(estimate_welch_blocks_threads_layout_invariant)
     free(fr);
     fbs_ctx_destroy(ctx);
 }
+
+/* Float32 channel-major pushes with a factor per channel (blocks of 777
+ * and 1, the history in between) equal the doubles (double)f * scale
+ * pushed at once, bit for bit, also with the mean removed. */
+FBS_TEST(estimate_welch_float_push_equals_scaled_doubles)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    double *fr = make_frames();
+    float *pf = malloc(NS * NCH * sizeof *pf);
+    double *pd = malloc(NS * NCH * sizeof *pd);
+    REQUIRE(fr && pf && pd);
+    const double scale[NCH] = {0.5, -2.0, 1e-3, 3.0, -0.25};
+    for (size_t t = 0; t < NS; t++)
+        for (int c = 0; c < NCH; c++) {
+            pf[c * NS + t] = (float)fr[t * NCH + c];
+            pd[c * NS + t] = (double)pf[c * NS + t] * scale[c];
+        }
+    for (int detrend = 0; detrend < 2; detrend++) {
+        fbs_welch_options o;
+        fbs_welch_options_default(&o);
+        o.nperseg = 512;
+        o.noverlap = 300;
+        o.detrend = detrend;
+        o.skip_segments = 1;
+        o.sample_rate = 2048.0;
+        double complex *v[3] = {NULL, NULL, NULL};
+        size_t n_v = 0;
+        const size_t blocks[3] = {NS, 777, 1};
+        for (int q = 0; q < 3; q++) {
+            fbs_welch *w = NULL;
+            REQUIRE_OK(ctx, fbs_welch_create(ctx, &o, NIN, NOUT, 1, &w));
+            for (size_t t = 0; t < NS; t += blocks[q]) {
+                size_t n = NS - t < blocks[q] ? NS - t : blocks[q];
+                if (q == 0)
+                    REQUIRE_OK(ctx, fbs_welch_push_planar(ctx, w, pd + t, NS, n));
+                else
+                    REQUIRE_OK(ctx, fbs_welch_push_planar_f32(ctx, w, pf + t, NS, n, scale));
+            }
+            REQUIRE_OK(ctx, fbs_welch_finish(ctx, w));
+            v[q] = all_lines(ctx, fbs_welch_spectra(w), 257, &n_v);
+            REQUIRE(v[q]);
+            fbs_welch_destroy(w);
+        }
+        CHECK(memcmp(v[0], v[1], n_v * sizeof *v[0]) == 0);
+        CHECK(memcmp(v[0], v[2], n_v * sizeof *v[0]) == 0);
+        for (int q = 0; q < 3; q++)
+            free(v[q]);
+    }
+    /* a NaN among the floats names its frame and channel */
+    fbs_welch_options o;
+    fbs_welch_options_default(&o);
+    o.nperseg = 512;
+    o.noverlap = 256;
+    o.sample_rate = 2048.0;
+    fbs_welch *w = NULL;
+    REQUIRE_OK(ctx, fbs_welch_create(ctx, &o, NIN, NOUT, 0, &w));
+    pf[3 * NS + 1000] = NAN;
+    REQUIRE_OK(ctx, fbs_welch_push_planar_f32(ctx, w, pf, NS, 600, NULL));
+    CHECK_INT_EQ(fbs_welch_push_planar_f32(ctx, w, pf + 600, NS, 1000, NULL), FBS_ERR_RANGE);
+    CHECK(strstr(fbs_ctx_message(ctx), "frame 1000") != NULL);
+    CHECK(strstr(fbs_ctx_message(ctx), "channel 3") != NULL);
+    fbs_welch_destroy(w);
+    free(pf);
+    free(pd);
+    free(fr);
+    fbs_ctx_destroy(ctx);
+}

@@ -137,6 +137,12 @@ FBS_API fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *fram
  * (ld >= n_frames). */
 FBS_API fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data, size_t ld,
                                          size_t n_frames);
+/* The same for channel-major float32 samples times a factor per channel
+ * (scale NULL: 1, else n_in + n_out finite factors, e.g. calibration to
+ * SI): each sample enters as (double)data[c*ld + t] * scale[c], exactly as
+ * if those doubles were pushed with fbs_welch_push_planar. */
+FBS_API fbs_status fbs_welch_push_planar_f32(fbs_ctx *ctx, fbs_welch *w, const float *data, size_t ld,
+                                             size_t n_frames, const double *scale);
 /* Starts a new recording of the same test: the frames pushed next do not
  * continue the previous ones (a trailing partial segment is dropped and
  * skip_segments settling segments are skipped again); the sums so far are

@@ -4,6 +4,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <stdint.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -93,6 +97,53 @@ fbs_status fbs_window_fill(fbs_ctx *ctx, fbs_window kind, size_t n, double *w)
 }
 
 /* ---- spectra ---- */
+void *fbs__big_alloc(size_t bytes)
+{
+    if (bytes == 0)
+        bytes = 1;
+#if defined(__linux__) && defined(MAP_ANONYMOUS)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= huge && bytes <= SIZE_MAX - 2 * huge) {
+        /* map a huge page more, then trim to a 2 MiB aligned start */
+        size_t len = (bytes + huge - 1) / huge * huge, span = len + huge;
+        char *m = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED)
+            return NULL;
+        char *p = (char *)(((uintptr_t)m + huge - 1) / huge * huge);
+        if (p > m)
+            munmap(m, (size_t)(p - m));
+        if (m + span > p + len)
+            munmap(p + len, (size_t)(m + span - (p + len)));
+#ifdef MADV_HUGEPAGE
+        madvise(p, len, MADV_HUGEPAGE);
+#endif
+        return p;
+    }
+#endif
+    /* small or elsewhere: an aligned heap block, cleared */
+    void *p = NULL;
+    if (posix_memalign(&p, 64, (bytes + 63) / 64 * 64) != 0)
+        return NULL;
+    memset(p, 0, bytes);
+    return p;
+}
+
+void fbs__big_free(void *p, size_t bytes)
+{
+    if (!p)
+        return;
+    if (bytes == 0)
+        bytes = 1;
+#if defined(__linux__) && defined(MAP_ANONYMOUS)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= huge && bytes <= SIZE_MAX - 2 * huge) {
+        munmap(p, (bytes + huge - 1) / huge * huge);
+        return;
+    }
+#endif
+    free(p);
+}
+
 fbs_status fbs_spectra_create(fbs_ctx *ctx, size_t n_in, size_t n_out, size_t n_lines, int full_xx,
                               fbs_spectra **out)
 {
@@ -116,13 +167,23 @@ fbs_status fbs_spectra_create(fbs_ctx *ctx, size_t n_in, size_t n_out, size_t n_
     s->n_lines = n_lines;
     s->full_xx = full_xx != 0;
     s->scale = 1.0;
-    if ((st = fbs__calloc(ctx, n_cross, sizeof(double), &s->cross_re)) ||
-        (st = fbs__calloc(ctx, n_cross, sizeof(double), &s->cross_im)) ||
-        (st = fbs__calloc(ctx, n_auto, sizeof(double), &s->autos)) ||
-        (s->full_xx && ((st = fbs__calloc(ctx, n_full, sizeof(double), &s->full_re)) ||
-                        (st = fbs__calloc(ctx, n_full, sizeof(double), &s->full_im))))) {
-        fbs_spectra_destroy(s);
-        return st;
+    size_t n_all = 0;
+    if (!fbs__add(n_cross, n_cross, &n_all) || !fbs__add(n_all, n_auto, &n_all) ||
+        (s->full_xx && (!fbs__add(n_all, n_full, &n_all) || !fbs__add(n_all, n_full, &n_all))) ||
+        n_all > SIZE_MAX / sizeof(double)) {
+        free(s);
+        return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "spectra: sizes overflow");
+    }
+    s->block_bytes = n_all * sizeof(double);
+    if (!(s->cross_re = fbs__big_alloc(s->block_bytes))) {
+        free(s);
+        return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "spectra: out of memory for %zu lines", n_lines);
+    }
+    s->cross_im = s->cross_re + n_cross;
+    s->autos = s->cross_im + n_cross;
+    if (s->full_xx) {
+        s->full_re = s->autos + n_auto;
+        s->full_im = s->full_re + n_full;
     }
     *out = s;
     return FBS_OK;
@@ -132,11 +193,7 @@ void fbs_spectra_destroy(fbs_spectra *s)
 {
     if (!s)
         return;
-    free(s->cross_re);
-    free(s->cross_im);
-    free(s->autos);
-    free(s->full_re);
-    free(s->full_im);
+    fbs__big_free(s->cross_re, s->block_bytes);
     free(s);
 }
 

@@ -13,8 +13,16 @@ struct fbs_spectra {
     size_t n_in, n_out, n_ch, n_lines, n_avg;
     int full_xx;
     double scale;
-    double *cross_re, *cross_im, *autos, *full_re, *full_im;
+    double *cross_re, *cross_im, *autos, *full_re, *full_im; /* parts of one block */
+    size_t block_bytes;
 };
+
+/* Zeroed blocks of a few MiB for sums: fresh pages (nothing to clear),
+ * 2 MiB aligned and advised for transparent huge pages on Linux, so first
+ * touch costs a few faults instead of one per 4 KiB. NULL when out of
+ * memory; free with fbs__big_free and the same size. */
+void *fbs__big_alloc(size_t bytes);
+void fbs__big_free(void *p, size_t bytes);
 
 /* Adds n_seg averages; segment s's channel c spectrum is
  * z[s*seg_stride + c*ldz + k]. Parallel over blocks of lines with

@@ -17,9 +17,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef __linux__
-#include <sys/mman.h>
-#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -80,24 +77,6 @@ void fbs_welch_options_default(fbs_welch_options *o)
 
 static size_t round_up(size_t n, size_t m) { return (n + m - 1) / m * m; }
 
-/* Zeroed, 64-byte aligned block for free(); from 2 MiB on aligned to and
- * advised for transparent huge pages: a few faults instead of one per
- * 4 KiB page on first touch. */
-static void *big_zeroed(size_t bytes)
-{
-    const size_t huge = (size_t)2 << 20;
-    void *p = NULL;
-    size_t align = bytes >= huge ? huge : 64;
-    if (bytes > SIZE_MAX - huge || posix_memalign(&p, align, bytes ? round_up(bytes, 64) : 64) != 0)
-        return NULL;
-#ifdef MADV_HUGEPAGE
-    if (bytes >= huge)
-        madvise(p, bytes, MADV_HUGEPAGE);
-#endif
-    memset(p, 0, bytes);
-    return p;
-}
-
 void fbs_welch_destroy(fbs_welch *w)
 {
     if (!w)
@@ -106,7 +85,7 @@ void fbs_welch_destroy(fbs_welch *w)
         fftw_destroy_plan(w->plan);
     fftw_free(w->shared);
     fftw_free(w->priv);
-    free(w->acc);
+    fbs__big_free(w->acc, w->acc_len * sizeof(double));
     free(w->win);
     free(w->hist);
     free(w->stage);
@@ -177,7 +156,7 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
         w->wsum2 += w->win[i] * w->win[i];
     w->shared = fftw_malloc(n_sh * sizeof(double));
     w->priv = fftw_malloc(n_pr * sizeof(double));
-    w->acc = big_zeroed(w->acc_len * sizeof(double));
+    w->acc = fbs__big_alloc(w->acc_len * sizeof(double));
     if (!w->shared || !w->priv || !w->acc) {
         st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for the spectra of %zu channels", w->n_ch);
         goto fail;

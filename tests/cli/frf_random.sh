@@ -70,6 +70,28 @@ assert rel < 1e-10 and relc < 1e-10, (rel, relc)
 print("H1 and coherence equal scipy's: %.2g, %.2g" % (rel, relc))
 EOF
 
+# one, two or three threads (reading overlapped with the work): the same numbers, bit for bit
+for t in 1 2 3; do
+    "$FBS" frf --channels channels.csv --random --nperseg 1024 --overlap 0.5 --window hann shaker.wav \
+        -o "t$t.h5" --name rig --threads "$t" > /dev/null
+done
+"$FBS_PYTHON" - <<'EOF'
+import h5py
+import numpy as np
+ref = None
+for t in (1, 2, 3):
+    with h5py.File("t%d.h5" % t) as f:
+        g = f["substructures/rig"]
+        cur = [g["frf"][()], g["coherence"][()], g["multiple_coherence"][()]]
+    if ref is None:
+        ref = cur
+    else:
+        for a, b in zip(ref, cur):
+            assert a.shape == b.shape and np.array_equal(a, b), t
+assert np.all(np.isfinite(ref[0])) and np.max(np.abs(ref[0])) > 0
+print("1, 2 and 3 threads agree bit for bit")
+EOF
+
 "$FBS" frf --channels channels.csv --random --nperseg 1024 --estimator Hv --format csv shaker.wav \
     -o out.h5 --name rig_hv | grep -q "gff_condition_max"
 "$FBS" frf --channels channels.csv --random --nperseg 1024 --estimator H2 shaker.wav -o out.h5 --name x \

@@ -123,6 +123,15 @@ out:
     return n;
 }
 
+/* Ascending; NaN last. */
+static int cmp_double(const void *pa, const void *pb)
+{
+    double a = *(const double *)pa, b = *(const double *)pb;
+    if (isnan(a) || isnan(b))
+        return isnan(a) - isnan(b);
+    return (a > b) - (a < b);
+}
+
 static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_impact *imp, int impact)
 {
     size_t nf = fbs_frfset_n_freq(s), ni = fbs_frfset_n_in(s), no = fbs_frfset_n_out(s);
@@ -135,12 +144,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         double *tmp = malloc(nf * sizeof *tmp);
         if (tmp) {
             memcpy(tmp, cond, nf * sizeof *tmp);
-            for (size_t i = 1; i < nf; i++)
-                for (size_t j = i; j > 0 && tmp[j] < tmp[j - 1]; j--) {
-                    double t = tmp[j];
-                    tmp[j] = tmp[j - 1];
-                    tmp[j - 1] = t;
-                }
+            qsort(tmp, nf, sizeof *tmp, cmp_double);
             cmed = tmp[nf / 2];
             cmax = tmp[nf - 1];
             free(tmp);
@@ -231,8 +235,17 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         printf("    (no resonance peak found)\n");
 }
 
+/* A pthreads OpenBLAS starts its worker threads when it is loaded; idle,
+ * they spin (sched_yield) for about 0.1 s of CPU before they sleep. fbs
+ * frf makes no threaded BLAS call (its per-line LAPACK work runs with
+ * OpenBLAS serial), so they are stopped at once; OpenBLAS starts them
+ * again on demand. Weak: absent with another BLAS. */
+extern int blas_thread_shutdown_(void) __attribute__((weak));
+
 int fbs_cmd_frf(int argc, char **argv)
 {
+    if (blas_thread_shutdown_)
+        blas_thread_shutdown_();
     static const struct option opts[] = {
         {"channels", required_argument, NULL, O_CHANNELS}, {"impact", no_argument, NULL, O_IMPACT},
         {"random", no_argument, NULL, O_RANDOM},           {"estimator", required_argument, NULL, O_ESTIMATOR},

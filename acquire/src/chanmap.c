@@ -143,7 +143,13 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
     if (!fbs__mul(rd->block, map->n_file_ch, &nr) || !fbs__mul(rd->ld, map->n_ch, &ns))
         return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "reader: sizes overflow");
     fbs_status st;
-    if ((st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw)) || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
+    if (fbs__recording_float_exact(rec)) {
+        if (!(st = fbs__calloc(ctx, nr, sizeof(float), &rd->rawf)))
+            st = fbs__calloc(ctx, ns, sizeof(float), &rd->sif); /* pages touched only when used */
+    } else {
+        st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw);
+    }
+    if (st || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
         fbs__reader_free(rd);
         return st;
     }
@@ -153,35 +159,129 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
 void fbs__reader_free(fbs__reader *rd)
 {
     free(rd->raw);
+    free(rd->rawf);
+    free(rd->sif);
     free(rd->si);
     rd->raw = rd->si = NULL;
+    rd->rawf = rd->sif = NULL;
+}
+
+/* Block kernels: vectorised at any -O. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#define READER_KERNEL __attribute__((optimize("O3"), target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#elif defined(__GNUC__) && !defined(__clang__)
+#define READER_KERNEL __attribute__((optimize("O3")))
+#else
+#define READER_KERNEL
+#endif
+
+/* out[t*so] = in[t*nf] * f for t < n; returns the sum of v - v over the
+ * inputs: 0 when all are finite, NaN otherwise. */
+READER_KERNEL
+static double scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n)
+{
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        double v0 = (double)in[t * nf], v1 = (double)in[(t + 1) * nf], v2 = (double)in[(t + 2) * nf],
+               v3 = (double)in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t * so] = v0 * f;
+        out[(t + 1) * so] = v1 * f;
+        out[(t + 2) * so] = v2 * f;
+        out[(t + 3) * so] = v3 * f;
+    }
+    for (; t < n; t++) {
+        double v = (double)in[t * nf];
+        b0 += v - v;
+        out[t * so] = v * f;
+    }
+    return (b0 + b1) + (b2 + b3);
+}
+
+/* out[t] = in[t*nf] for t < n; returns the sum of v - v (0 when finite). */
+READER_KERNEL
+static float gather_f(float *restrict out, const float *restrict in, size_t nf, size_t n)
+{
+    float b0 = 0.0f, b1 = 0.0f, b2 = 0.0f, b3 = 0.0f;
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        float v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf], v3 = in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t] = v0;
+        out[t + 1] = v1;
+        out[t + 2] = v2;
+        out[t + 3] = v3;
+    }
+    for (; t < n; t++) {
+        float v = in[t * nf];
+        b0 += v - v;
+        out[t] = v;
+    }
+    return (b0 + b1) + (b2 + b3);
+}
+
+READER_KERNEL
+static double scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n)
+{
+    double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    size_t t = 0;
+    for (; t + 4 <= n; t += 4) {
+        double v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf],
+               v3 = in[(t + 3) * nf];
+        b0 += v0 - v0;
+        b1 += v1 - v1;
+        b2 += v2 - v2;
+        b3 += v3 - v3;
+        out[t * so] = v0 * f;
+        out[(t + 1) * so] = v1 * f;
+        out[(t + 2) * so] = v2 * f;
+        out[(t + 3) * so] = v3 * f;
+    }
+    for (; t < n; t++) {
+        double v = in[t * nf];
+        b0 += v - v;
+        out[t * so] = v * f;
+    }
+    return (b0 + b1) + (b2 + b3);
 }
 
 fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, size_t *got)
 {
     const fbs__chanmap *m = rd->map;
-    fbs_status st = fbs_recording_read(ctx, rd->rec, rd->raw, rd->block, got);
+    fbs_status st = rd->rawf ? fbs__recording_read_float(ctx, rd->rec, rd->rawf, rd->block, got)
+                             : fbs_recording_read(ctx, rd->rec, rd->raw, rd->block, got);
     if (st)
         return st;
     size_t n = *got, nf = m->n_file_ch, nc = m->n_ch;
     const size_t *src = m->src;
     const double *f = m->to_si;
-    double bad8[8] = {0}; /* v - v is NaN for NaN and Inf samples, 0 otherwise; 8 chains */
-    const size_t so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
-    for (size_t t = 0; t < n; t++) {
-        const double *in = rd->raw + t * nf;
-        double *out = rd->si + t * so;
+    /* tiles of frames small enough for L1, one channel at a time */
+    const size_t tile = 128, so = rd->planar ? 1 : nc, sc = rd->planar ? rd->ld : 1;
+    double bad = 0.0;
+    for (size_t t0 = 0; t0 < n; t0 += tile) {
+        size_t tn = n - t0 < tile ? n - t0 : tile;
         for (size_t c = 0; c < nc; c++) {
-            double v = in[src[c]];
-            bad8[c & 7] += v - v;
-            out[c * sc] = v * f[c];
+            double *out = rd->si + c * sc + t0 * so;
+            if (rd->rawf && rd->planar)
+                bad += gather_f(rd->sif + c * rd->ld + t0, rd->rawf + t0 * nf + src[c], nf, tn);
+            else if (rd->rawf)
+                bad += scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
+            else
+                bad += scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);
         }
     }
-    double bad = bad8[0] + bad8[1] + bad8[2] + bad8[3] + bad8[4] + bad8[5] + bad8[6] + bad8[7];
+    /* a non-finite value in a used channel: find the first, in frame order */
     if (bad != 0.0 || isnan(bad))
         for (size_t t = 0; t < n; t++)
             for (size_t c = 0; c < nc; c++) {
-                double v = rd->raw[t * nf + src[c]];
+                double v = rd->rawf ? rd->rawf[t * nf + src[c]] : rd->raw[t * nf + src[c]];
                 if (!isfinite(v))
                     return fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s: sample %zu (t = %.6f s) of channel %zu (%s) is %s",
                                         fbs_recording_path(rd->rec), rd->pos + t,

@@ -4,6 +4,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "acquire_internal.h"
 
@@ -42,6 +45,85 @@ static fbs_status add_meta(fbs_ctx *ctx, fbs_frfset *set, const fbs_welch_option
     return st;
 }
 
+/* Pushes the reader's block: float32 recordings as floats with the
+ * calibration applied by the estimator, others as SI doubles. */
+static fbs_status push_block(fbs_ctx *ctx, fbs_welch *w, const fbs__reader *rd, size_t got)
+{
+    if (rd->sif && rd->planar)
+        return fbs_welch_push_planar_f32(ctx, w, rd->sif, rd->ld, got, rd->map->to_si);
+    return fbs_welch_push_planar(ctx, w, rd->si, rd->ld, got);
+}
+
+/* Streams one recording through w. With several threads the next block
+ * is read (a task, with a context of its own) while the team works on the
+ * current one; the estimator takes the team's idle threads for its tasks. */
+static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, const fbs__chanmap *m)
+{
+    const char *path = fbs_recording_path(rec);
+    fbs__reader rd[2];
+    memset(rd, 0, sizeof rd);
+    fbs_ctx *rctx = NULL;
+    size_t nt = fbs_ctx_threads(ctx);
+#ifdef _OPENMP
+    if (nt == 0)
+        nt = (size_t)omp_get_max_threads();
+#else
+    nt = 1;
+#endif
+    fbs_status st = fbs__reader_init(ctx, &rd[0], rec, m);
+    if (!st && nt > 1 && !(st = fbs__reader_init(ctx, &rd[1], rec, m)) && fbs_ctx_create(&rctx) != FBS_OK)
+        st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "out of memory");
+    if (st)
+        goto done;
+    rd[0].planar = rd[1].planar = 1;
+    size_t got = 0;
+    if ((st = fbs__reader_next(ctx, &rd[0], path, &got)))
+        goto done;
+    if (nt <= 1) {
+        while (got) {
+            if ((st = push_block(ctx, w, &rd[0], got))) {
+                fbs_ctx_prefix(ctx, "%s", path);
+                goto done;
+            }
+            if ((st = fbs__reader_next(ctx, &rd[0], path, &got)))
+                goto done;
+        }
+        goto done;
+    }
+    fbs_status st_read = FBS_OK;
+    const double total = (double)fbs_recording_n_frames(rec);
+#pragma omp parallel num_threads((int)nt)
+#pragma omp single
+    {
+        size_t cur = 0, pos = got;
+        while (!st && !st_read && got) {
+            fbs__reader *nx = &rd[1 - cur];
+            nx->pos = pos;
+            size_t got_next = 0;
+            fbs_status st_next = FBS_OK;
+#pragma omp task shared(st_next, got_next) firstprivate(nx)
+            st_next = fbs__reader_next(rctx, nx, path, &got_next);
+            st = push_block(ctx, w, &rd[cur], got);
+#pragma omp taskwait
+            if (total > 0)
+                fbs_ctx_progress(ctx, path, (double)pos / total);
+            st_read = st_next;
+            got = got_next;
+            pos += got;
+            cur = 1 - cur;
+        }
+    }
+    if (st)
+        fbs_ctx_prefix(ctx, "%s", path);
+    else if (st_read)
+        st = fbs_ctx_fail(ctx, st_read, "%s", fbs_ctx_message(rctx));
+done:
+    fbs_ctx_destroy(rctx);
+    fbs__reader_free(&rd[0]);
+    fbs__reader_free(&rd[1]);
+    return st;
+}
+
 fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_estimator est, double fmin,
                                double fmax, fbs_recording *const *recs, const fbs_channel_table *const *tabs, size_t n,
                                fbs_frfset **out)
@@ -50,11 +132,8 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "random_estimate: need at least one recording");
     *out = NULL;
     fbs__chanmap first = {0}, m = {0};
-    fbs__reader rd = {0};
     fbs_welch *w = NULL;
-    fbs_spectra *total = NULL;
     fbs_frfset *set = NULL;
-    size_t n_seg = 0, n_skip = 0;
     fbs_welch_options o = *opts;
     fbs_status st = fbs__chanmap_build(ctx, tabs[0], recs[0], NULL, &first);
     if (st)
@@ -66,6 +145,9 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
                           "use H1 or Hv", first.n_in, first.n_out);
         goto done;
     }
+    /* one estimator for all files: every file is a new start, the sums go on */
+    if ((st = fbs_welch_create(ctx, &o, first.n_in, first.n_out, full, &w)))
+        goto done;
     for (size_t f = 0; f < n; f++) {
         const char *path = fbs_recording_path(recs[f]);
         if (fbs_recording_sample_rate(recs[f]) != o.sample_rate) {
@@ -81,44 +163,22 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
             goto done;
         }
         if ((st = fbs__chanmap_match(ctx, &m, path, first.labels, first.labels + first.n_in, first.order + first.n_in)) ||
-            (st = fbs_welch_create(ctx, &o, m.n_in, m.n_out, full, &w)) ||
-            (st = fbs_recording_rewind(ctx, recs[f])) || (st = fbs__reader_init(ctx, &rd, recs[f], &m)))
+            (f > 0 && (st = fbs_welch_restart(ctx, w))) || (st = fbs_recording_rewind(ctx, recs[f])))
             goto done;
-        rd.planar = 1;
-        char what[300];
-        snprintf(what, sizeof what, "%s", path);
-        for (;;) {
-            size_t got = 0;
-            if ((st = fbs__reader_next(ctx, &rd, what, &got)))
-                goto done;
-            if (!got)
-                break;
-            if ((st = fbs_welch_push_planar(ctx, w, rd.si, rd.ld, got))) {
-                fbs_ctx_prefix(ctx, "%s", path);
-                goto done;
-            }
-        }
-        st = fbs_welch_finish(ctx, w);
-        if (st == FBS_ERR_RANGE) {
-            fbs_ctx_prefix(ctx, "%s", path);
+        size_t seg0 = fbs_welch_n_segments(w), skip0 = fbs_welch_n_skipped(w);
+        if ((st = stream_file(ctx, w, recs[f], &m)))
+            goto done;
+        if (fbs_welch_n_segments(w) == seg0) {
+            st = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
+                              "%s: recording too short: %zu frames give no segment of %zu samples after skipping %zu",
+                              path, fbs_recording_n_frames(recs[f]), o.nperseg, fbs_welch_n_skipped(w) - skip0);
             goto done;
         }
-        if (st)
-            goto done;
-        n_seg += fbs_welch_n_segments(w);
-        n_skip += fbs_welch_n_skipped(w);
-        /* Every file's spectra carry the same density scaling, so sums merge. */
-        if (!total)
-            st = fbs_spectra_copy(ctx, fbs_welch_spectra(w), &total);
-        else
-            st = fbs_spectra_merge(ctx, total, fbs_welch_spectra(w));
-        if (st)
-            goto done;
-        fbs_welch_destroy(w);
-        w = NULL;
-        fbs__reader_free(&rd);
         fbs__chanmap_free(&m);
     }
+    if ((st = fbs_welch_finish(ctx, w)))
+        goto done;
+    const fbs_spectra *total = fbs_welch_spectra(w);
     size_t k0, n_k;
     double df = o.sample_rate / (double)o.nperseg;
     if ((st = fbs__line_range(ctx, df, fbs_spectra_n_lines(total), fmin, fmax, &k0, &n_k)) ||
@@ -128,7 +188,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
         st = fbs_frfset_set_input(ctx, set, j, first.labels[j]);
     for (size_t i = 0; i < first.n_out && !st; i++)
         st = fbs_frfset_set_output(ctx, set, i, first.labels[first.n_in + i]);
-    if (st || (st = add_meta(ctx, set, &o, n_seg, n_skip, recs, tabs, n)))
+    if (st || (st = add_meta(ctx, set, &o, fbs_welch_n_segments(w), fbs_welch_n_skipped(w), recs, tabs, n)))
         goto done;
     int target = first.order[first.n_in];
     fbs__convert_rows(set, first.order + first.n_in, target);
@@ -138,9 +198,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     set = NULL;
 done:
     fbs_frfset_destroy(set);
-    fbs_spectra_destroy(total);
     fbs_welch_destroy(w);
-    fbs__reader_free(&rd);
     fbs__chanmap_free(&m);
     fbs__chanmap_free(&first);
     return st;

@@ -4,6 +4,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <stdint.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -93,6 +97,53 @@ fbs_status fbs_window_fill(fbs_ctx *ctx, fbs_window kind, size_t n, double *w)
 }
 
 /* ---- spectra ---- */
+void *fbs__big_alloc(size_t bytes)
+{
+    if (bytes == 0)
+        bytes = 1;
+#if defined(__linux__) && defined(MAP_ANONYMOUS)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= huge && bytes <= SIZE_MAX - 2 * huge) {
+        /* map a huge page more, then trim to a 2 MiB aligned start */
+        size_t len = (bytes + huge - 1) / huge * huge, span = len + huge;
+        char *m = mmap(NULL, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+        if (m == MAP_FAILED)
+            return NULL;
+        char *p = (char *)(((uintptr_t)m + huge - 1) / huge * huge);
+        if (p > m)
+            munmap(m, (size_t)(p - m));
+        if (m + span > p + len)
+            munmap(p + len, (size_t)(m + span - (p + len)));
+#ifdef MADV_HUGEPAGE
+        madvise(p, len, MADV_HUGEPAGE);
+#endif
+        return p;
+    }
+#endif
+    /* small or elsewhere: an aligned heap block, cleared */
+    void *p = NULL;
+    if (posix_memalign(&p, 64, (bytes + 63) / 64 * 64) != 0)
+        return NULL;
+    memset(p, 0, bytes);
+    return p;
+}
+
+void fbs__big_free(void *p, size_t bytes)
+{
+    if (!p)
+        return;
+    if (bytes == 0)
+        bytes = 1;
+#if defined(__linux__) && defined(MAP_ANONYMOUS)
+    const size_t huge = (size_t)2 << 20;
+    if (bytes >= huge && bytes <= SIZE_MAX - 2 * huge) {
+        munmap(p, (bytes + huge - 1) / huge * huge);
+        return;
+    }
+#endif
+    free(p);
+}
+
 fbs_status fbs_spectra_create(fbs_ctx *ctx, size_t n_in, size_t n_out, size_t n_lines, int full_xx,
                               fbs_spectra **out)
 {
@@ -116,13 +167,23 @@ fbs_status fbs_spectra_create(fbs_ctx *ctx, size_t n_in, size_t n_out, size_t n_
     s->n_lines = n_lines;
     s->full_xx = full_xx != 0;
     s->scale = 1.0;
-    if ((st = fbs__calloc(ctx, n_cross, sizeof(double), &s->cross_re)) ||
-        (st = fbs__calloc(ctx, n_cross, sizeof(double), &s->cross_im)) ||
-        (st = fbs__calloc(ctx, n_auto, sizeof(double), &s->autos)) ||
-        (s->full_xx && ((st = fbs__calloc(ctx, n_full, sizeof(double), &s->full_re)) ||
-                        (st = fbs__calloc(ctx, n_full, sizeof(double), &s->full_im))))) {
-        fbs_spectra_destroy(s);
-        return st;
+    size_t n_all = 0;
+    if (!fbs__add(n_cross, n_cross, &n_all) || !fbs__add(n_all, n_auto, &n_all) ||
+        (s->full_xx && (!fbs__add(n_all, n_full, &n_all) || !fbs__add(n_all, n_full, &n_all))) ||
+        n_all > SIZE_MAX / sizeof(double)) {
+        free(s);
+        return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "spectra: sizes overflow");
+    }
+    s->block_bytes = n_all * sizeof(double);
+    if (!(s->cross_re = fbs__big_alloc(s->block_bytes))) {
+        free(s);
+        return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "spectra: out of memory for %zu lines", n_lines);
+    }
+    s->cross_im = s->cross_re + n_cross;
+    s->autos = s->cross_im + n_cross;
+    if (s->full_xx) {
+        s->full_re = s->autos + n_auto;
+        s->full_im = s->full_re + n_full;
     }
     *out = s;
     return FBS_OK;
@@ -132,11 +193,7 @@ void fbs_spectra_destroy(fbs_spectra *s)
 {
     if (!s)
         return;
-    free(s->cross_re);
-    free(s->cross_im);
-    free(s->autos);
-    free(s->full_re);
-    free(s->full_im);
+    fbs__big_free(s->cross_re, s->block_bytes);
     free(s);
 }
 
@@ -353,6 +410,21 @@ static int ws_alloc(line_ws *w, size_t ni, size_t no)
     return 1;
 }
 
+/* A X = B for a 2 x 2 A (column-major) and B 2 x nrhs (column-major,
+ * overwritten by X), by the adjugate; 0 when A is singular. */
+static int solve2(const double complex *a, double complex *b, size_t nrhs)
+{
+    double complex det = a[0] * a[3] - a[2] * a[1];
+    if (det == 0.0 || !isfinite(creal(det)) || !isfinite(cimag(det)))
+        return 0;
+    for (size_t r = 0; r < nrhs; r++) {
+        double complex b0 = b[2 * r], b1 = b[2 * r + 1];
+        b[2 * r] = (a[3] * b0 - a[2] * b1) / det;
+        b[2 * r + 1] = (a[0] * b1 - a[1] * b0) / det;
+    }
+    return 1;
+}
+
 /* H1 (no x ni) from gff, gxf; returns 0 when G_ff is singular. */
 static int solve_h1(line_ws *w, size_t ni, size_t no, double complex *h)
 {
@@ -369,7 +441,7 @@ static int solve_h1(line_ws *w, size_t ni, size_t no, double complex *h)
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
             w->rhs[j + a * ni] = conj(w->gxf[a + j * no]);
-    if (fbs__zgesv(ni, no, w->lu, ni, w->ipiv, w->rhs, ni) != FBS_OK)
+    if (ni == 2 ? !solve2(w->lu, w->rhs, no) : fbs__zgesv(ni, no, w->lu, ni, w->ipiv, w->rhs, ni) != FBS_OK)
         return 0;
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
@@ -391,7 +463,7 @@ static int solve_h2(line_ws *w, size_t ni, size_t no, double complex *h)
     /* H G_fx = G_xx  =>  G_xf H^H = G_xx (Hermitian); square n_out == n_in. */
     memcpy(w->lu, w->gxf, no * ni * sizeof *w->lu);
     memcpy(w->rhs, w->gfull, no * no * sizeof *w->rhs);
-    if (fbs__zgesv(no, no, w->lu, no, w->ipiv, w->rhs, no) != FBS_OK)
+    if (no == 2 ? !solve2(w->lu, w->rhs, no) : fbs__zgesv(no, no, w->lu, no, w->ipiv, w->rhs, no) != FBS_OK)
         return 0;
     for (size_t a = 0; a < no; a++)
         for (size_t j = 0; j < ni; j++)
@@ -438,6 +510,11 @@ static double gff_condition(line_ws *w, size_t ni)
 {
     if (ni == 1)
         return creal(w->gff[0]) > 0.0 ? 1.0 : INFINITY;
+    if (ni == 2) { /* eigenvalues (a + d)/2 +- r; the small one as det / large */
+        double a = creal(w->gff[0]), d = creal(w->gff[3]), b2 = creal(w->gff[2] * conj(w->gff[2]));
+        double hi = 0.5 * (a + d) + sqrt(0.25 * (a - d) * (a - d) + b2), det = a * d - b2;
+        return det > 0.0 && hi > 0.0 ? hi * hi / det : INFINITY;
+    }
     for (size_t j = 0; j < ni; j++)
         for (size_t l = 0; l < ni; l++)
             w->herm[l + j * ni] = w->gff[l + j * ni];
@@ -516,6 +593,10 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
                             "use H1 or Hv", s->n_in, s->n_out);
     int failed = 0;
     const long n = (long)n_k;
+    /* up to two inputs, H1, H2 and the condition are solved in closed
+     * form: no LAPACK call (and no wake-up of a threaded BLAS) */
+    int lapack = s->n_in > 2 || est == FBS_EST_HV;
+    int blas_saved = lapack ? fbs__blas_serial_begin() : 0;
 #ifdef _OPENMP
     size_t nt0 = fbs_ctx_threads(ctx);
     int nt = nt0 ? (int)nt0 : omp_get_max_threads();
@@ -539,6 +620,8 @@ fbs_status fbs_spectra_estimate(fbs_ctx *ctx, const fbs_spectra *s, fbs_estimato
         if (ok)
             ws_free(&w);
     }
+    if (lapack)
+        fbs__blas_serial_end(blas_saved);
     if (failed)
         return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "spectra_estimate: out of memory for line workspaces");
     return FBS_OK;

@@ -120,7 +120,9 @@ FBS_API void fbs_welch_options_default(fbs_welch_options *o);
 typedef struct fbs_welch fbs_welch;
 
 /* Creates a streaming Welch estimator for n_in inputs and n_out outputs.
- * The FFTW plan and every workspace are made here, once. */
+ * The FFTW plan and every workspace are made here, once, for the thread
+ * count of ctx at this time (fbs_ctx_threads; 0: OpenMP's default).
+ * Results do not depend on the thread count or on the block sizes pushed. */
 FBS_API fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t n_in, size_t n_out,
                                     int full_xx, fbs_welch **out);
 FBS_API void fbs_welch_destroy(fbs_welch *w);
@@ -135,14 +137,26 @@ FBS_API fbs_status fbs_welch_push(fbs_ctx *ctx, fbs_welch *w, const double *fram
  * (ld >= n_frames). */
 FBS_API fbs_status fbs_welch_push_planar(fbs_ctx *ctx, fbs_welch *w, const double *data, size_t ld,
                                          size_t n_frames);
+/* The same for channel-major float32 samples times a factor per channel
+ * (scale NULL: 1, else n_in + n_out finite factors, e.g. calibration to
+ * SI): each sample enters as (double)data[c*ld + t] * scale[c], exactly as
+ * if those doubles were pushed with fbs_welch_push_planar. */
+FBS_API fbs_status fbs_welch_push_planar_f32(fbs_ctx *ctx, fbs_welch *w, const float *data, size_t ld,
+                                             size_t n_frames, const double *scale);
+/* Starts a new recording of the same test: the frames pushed next do not
+ * continue the previous ones (a trailing partial segment is dropped and
+ * skip_segments settling segments are skipped again); the sums so far are
+ * kept. Frame numbers in messages count from here. */
+FBS_API fbs_status fbs_welch_restart(fbs_ctx *ctx, fbs_welch *w);
 /* Completes the accumulation (a trailing partial segment is dropped, as
  * scipy does) and applies the density scaling. After this the spectra are
  * final and further pushes fail. FBS_ERR_RANGE when no segment was used. */
 FBS_API fbs_status fbs_welch_finish(fbs_ctx *ctx, fbs_welch *w);
-/* The accumulated spectra (owned by w), nperseg/2 + 1 lines at k * df. */
+/* The averaged spectra (owned by w), nperseg/2 + 1 lines at k * df;
+ * filled by fbs_welch_finish (empty before). */
 FBS_API const fbs_spectra *fbs_welch_spectra(const fbs_welch *w);
 FBS_API double fbs_welch_df(const fbs_welch *w);
-/* Segments accumulated and segments skipped so far. */
+/* Segments accumulated and segments skipped so far (all recordings). */
 FBS_API size_t fbs_welch_n_segments(const fbs_welch *w);
 FBS_API size_t fbs_welch_n_skipped(const fbs_welch *w);
 

@@ -39,6 +39,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
 pkg_check_modules(OPENBLAS REQUIRED IMPORTED_TARGET openblas)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# libfftw3_threads (in libfftw3-dev, no .pc file): a thread-safe planner.
+find_library(FFTW3_THREADS_LIBRARY fftw3_threads REQUIRED HINTS ${FFTW3_LIBRARY_DIRS})
+set(THREADS_PREFER_PTHREAD_FLAG ON)
+find_package(Threads REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
@@ -74,11 +78,12 @@ else()
 endif()
 
 # Private helpers shared by the libraries (static, hidden, not installed).
-add_library(fbs_internal STATIC frf/internal/internal.c frf/internal/fbs_h5.c)
+add_library(fbs_internal STATIC frf/internal/internal.c frf/internal/fbs_h5.c frf/internal/fbs_fftw.c)
 target_include_directories(fbs_internal PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/frf/internal>
                                                $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/frf/include>)
 # fbs_h5.h exposes HDF5 types, so HDF5 is part of the interface.
-target_link_libraries(fbs_internal PUBLIC PkgConfig::LAPACKE PkgConfig::OPENBLAS ${FBS_HDF5_TARGET} ${MATH_LIBRARY})
+target_link_libraries(fbs_internal PUBLIC PkgConfig::LAPACKE PkgConfig::OPENBLAS PkgConfig::FFTW3 ${FFTW3_THREADS_LIBRARY}
+                                          Threads::Threads ${FBS_HDF5_TARGET} ${MATH_LIBRARY})
 
 # Source lists are globbed per module so that adding a file needs no edit here.
 foreach(module frf acquire lmfbs)

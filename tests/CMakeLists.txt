@@ -40,7 +40,7 @@ if(TARGET fbs::acquire)
   fbs_test_suite(acquire fbs::acquire fbs::frf ${FBS_HDF5_TARGET})
 endif()
 if(TARGET fbs::lmfbs)
-  fbs_test_suite(lmfbs fbs::lmfbs fbs::frf ${FBS_HDF5_TARGET})
+  fbs_test_suite(lmfbs fbs::lmfbs fbs::frf ${FBS_HDF5_TARGET} Threads::Threads)
 endif()
 # Plotting code of the program (tools/plot*.c, a static library).
 if(TARGET fbs_plot)

@@ -2,7 +2,7 @@
  * pre-trigger, hit screening, force and exponential windows, averaging
  * per force DoF (roving hammer: one FRF column per DoF). */
 #include <complex.h>
-#include <fftw3.h>
+#include "fbs_fftw.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -165,6 +165,7 @@ static fbs_status setup(fbs_ctx *ctx, fbs_impact *imp, double fs)
     imp->fft_out = fftw_malloc(imp->nl * sizeof(fftw_complex));
     if (!imp->fft_in || !imp->fft_out)
         return fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "out of memory for the FFT of %zu samples", imp->N);
+    fbs__fftw_thread_safe();
     imp->plan = fftw_plan_dft_r2c_1d((int)imp->N, imp->fft_in, imp->fft_out, FFTW_ESTIMATE);
     if (!imp->plan)
         return fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "FFTW could not plan a length-%zu transform", imp->N);

@@ -2,7 +2,7 @@
  * responses, then sensors (unit, sign, sensitivity, noise) and the
  * converter (full scale, clipping). */
 #include <complex.h>
-#include <fftw3.h>
+#include "fbs_fftw.h"
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -166,6 +166,7 @@ static fbs_status simulate(fbs_ctx *ctx, const fbs_system *sys, const char *cons
         st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "simulate: out of memory for %zu-sample transforms", L);
         goto done;
     }
+    fbs__fftw_thread_safe();
     fwd = fftw_plan_dft_r2c_1d((int)L, x, X, FFTW_ESTIMATE);
     inv = fftw_plan_dft_c2r_1d((int)L, X, x, FFTW_ESTIMATE);
     if (!fwd || !inv) {
@@ -371,6 +372,7 @@ fbs_status fbs_simulate_random(fbs_ctx *ctx, const fbs_system *sys, const char *
     fftw_plan inv = NULL;
     if ((st = fbs__calloc(ctx, nf, sizeof *f, &f)))
         return st;
+    fbs__fftw_thread_safe();
     S = fftw_malloc(nl * sizeof *S);
     double *tmp = fftw_malloc(L * sizeof *tmp);
     if (!S || !tmp || !(inv = fftw_plan_dft_c2r_1d((int)L, S, tmp, FFTW_ESTIMATE))) {

@@ -12,7 +12,7 @@
  * segment. Threads share a group by channels: each channel's sums belong
  * to one thread and get the segments' terms in segment order, so results
  * depend neither on the thread count nor on the block sizes pushed. */
-#include <fftw3.h>
+#include "fbs_fftw.h"
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -161,6 +161,7 @@ fbs_status fbs_welch_create(fbs_ctx *ctx, const fbs_welch_options *opts, size_t 
         st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "welch: out of memory for the spectra of %zu channels", w->n_ch);
         goto fail;
     }
+    fbs__fftw_thread_safe();
     w->plan = fftw_plan_dft_r2c_1d((int)N, w->shared, (fftw_complex *)w->shared, FFTW_ESTIMATE);
     if (!w->plan) {
         st = fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "welch: FFTW could not plan a length-%zu transform", N);

@@ -1,6 +1,6 @@
 /* Road profiles: creation and validation, ISO 8608 synthesis, the
  * rolling-wheel envelope. The CSV reader is in track_csv.c. */
-#include <fftw3.h>
+#include "fbs_fftw.h"
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -195,6 +195,7 @@ fbs_status fbs_track_iso8608(fbs_ctx *ctx, const fbs_iso8608_options *o, const c
         s = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "ISO 8608 profile: out of memory");
         goto done;
     }
+    fbs__fftw_thread_safe();
     plan = fftw_plan_dft_c2r_1d((int)N, spec, hl, FFTW_ESTIMATE);
     if (!plan) {
         s = fbs_ctx_fail(ctx, FBS_ERR_INTERNAL, "ISO 8608 profile: FFTW plan failed");

@@ -1,6 +1,6 @@
 /* Ground contacts of FRF sets and the seat response of a machine driving
  * over a track (FFT method, see fbs/track.h). */
-#include <fftw3.h>
+#include "fbs_fftw.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -320,6 +320,7 @@ fbs_status fbs_ride_create(fbs_ctx *ctx, const fbs_track *track, const fbs_conta
         s = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "ride: out of memory for FFT buffers");
         goto fail;
     }
+    fbs__fftw_thread_safe();
     r->fwd = fftw_plan_dft_r2c_1d((int)r->n_fft, r->time, (fftw_complex *)r->work, FFTW_ESTIMATE);
     r->inv = fftw_plan_dft_c2r_1d((int)r->n_fft, (fftw_complex *)r->work, r->time, FFTW_ESTIMATE);
     if (!r->fwd || !r->inv) {

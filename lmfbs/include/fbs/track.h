@@ -162,9 +162,9 @@ typedef struct fbs_ride fbs_ride;
 /* Prepares the wheel inputs and their spectra for n_speeds speeds (m/s,
  * > 0, finite). FBS_ERR_RANGE when a speed is not positive or the track
  * is not longer than the contacts' span (max x - min x). Contacts are
- * copied. One ride is used by one thread at a time; creating rides (and
- * ISO 8608 tracks) calls the FFTW planner, which is not thread-safe, so
- * create them from one thread at a time. */
+ * copied. One ride is used by one thread at a time; different rides (and
+ * tracks) may be created, used and destroyed on different threads at once
+ * (fbs makes FFTW's planner thread-safe before it plans). */
 FBS_API fbs_status fbs_ride_create(fbs_ctx *ctx, const fbs_track *track, const fbs_contact *contacts,
                                    size_t n_contacts, const double *speeds, size_t n_speeds,
                                    const fbs_ride_options *opts, fbs_ride **out);

@@ -10,12 +10,65 @@
 #include <string.h>
 #include <unistd.h>
 
+/* Length of the valid UTF-8 sequence at s (1..4), 0 when s does not start
+ * one (overlong forms, surrogates and code points past U+10FFFF refused). */
+static size_t utf8_len(const unsigned char *s)
+{
+    unsigned c = s[0];
+    size_t n = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+    if (n <= 1)
+        return n;
+    unsigned cp = c & (0x7F >> n);
+    for (size_t i = 1; i < n; i++) {
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+        cp = (cp << 6) | (s[i] & 0x3F);
+    }
+    static const unsigned min_cp[5] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
+        return 0;
+    return n;
+}
+
+void fbs_cli_put_clean(FILE *f, const char *text)
+{
+    const unsigned char *s = (const unsigned char *)text;
+    while (*s) {
+        size_t n = utf8_len(s);
+        if (n == 1 && (*s >= 0x20 || *s == '\n' || *s == '\t') && *s != 0x7F) {
+            fputc(*s, f);
+        } else if (n > 1) {
+            fwrite(s, 1, n, f);
+        } else {
+            fprintf(f, "\\x%02X", *s);
+            n = 1;
+        }
+        s += n;
+    }
+}
+
+/* Writes "fbs CMD: PREFIX" and the formatted message with bytes that are
+ * not printable UTF-8 (file contents quoted in messages) escaped. */
+static void put_message(const char *cmd, const char *prefix, const char *fmt, va_list ap)
+{
+    char small[1024];
+    va_list ap2;
+    va_copy(ap2, ap);
+    int n = vsnprintf(small, sizeof small, fmt, ap);
+    char *big = NULL;
+    if (n >= (int)sizeof small && (big = malloc((size_t)n + 1)))
+        vsnprintf(big, (size_t)n + 1, fmt, ap2);
+    va_end(ap2);
+    fprintf(stderr, "fbs %s: %s", cmd, prefix);
+    fbs_cli_put_clean(stderr, n < 0 ? "(message could not be formatted)" : big ? big : small);
+    free(big);
+}
+
 int fbs_cli_error(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
-    fprintf(stderr, "fbs %s: error: ", cmd);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    put_message(cmd, "error: ", fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
     return FBS_EXIT_USAGE;
@@ -24,16 +77,17 @@ int fbs_cli_error(const char *cmd, const char *fmt, ...)
 int fbs_cli_fail(const char *cmd, fbs_ctx *ctx, fbs_status st)
 {
     const char *msg = fbs_ctx_message(ctx);
-    fprintf(stderr, "fbs %s: error: %s\n", cmd, msg && *msg ? msg : fbs_strerror(st));
+    fprintf(stderr, "fbs %s: error: ", cmd);
+    fbs_cli_put_clean(stderr, msg && *msg ? msg : fbs_strerror(st));
+    fputc('\n', stderr);
     return fbs_status_is_input_error(st) ? FBS_EXIT_USAGE : FBS_EXIT_FAILURE;
 }
 
 int fbs_cli_usage(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
-    fprintf(stderr, "fbs %s: ", cmd);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    put_message(cmd, "", fmt, ap);
     va_end(ap);
     fprintf(stderr, "\nTry 'fbs %s --help'.\n", cmd);
     return FBS_EXIT_USAGE;
@@ -73,7 +127,8 @@ static void show_log(void *user, const char *msg)
         fputc('\n', stderr);
         p->shown = 0;
     }
-    fprintf(stderr, "%s\n", msg);
+    fbs_cli_put_clean(stderr, msg);
+    fputc('\n', stderr);
 }
 
 static progress_state the_progress = {0, -1, -1, NULL}; /* program-level, one per process */

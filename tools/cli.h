@@ -13,6 +13,10 @@ enum { FBS_EXIT_OK = 0, FBS_EXIT_FAILURE = 1, FBS_EXIT_USAGE = 2 };
 
 typedef enum { FBS_FORMAT_TABLE, FBS_FORMAT_CSV, FBS_FORMAT_JSON } fbs_cli_format;
 
+/* Writes text to f with bytes that are not printable UTF-8 (control
+ * characters other than newline and tab, invalid sequences) as \xNN. */
+void fbs_cli_put_clean(FILE *f, const char *text);
+
 /* Prints "fbs CMD: error: MSG" to stderr and returns the exit code. */
 int fbs_cli_error(const char *cmd, const char *fmt, ...) FBS_PRINTF(2, 3);
 /* Reports a failed library call: the context message (or strerror) and the

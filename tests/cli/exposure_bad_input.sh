@@ -38,6 +38,11 @@ expect2 "span" --system "$S" --track "$T/short.csv" --speeds 5
 expect2 "line 4, column 1" --system "$S" --track "$T/back.csv" --speeds 5
 expect2 "line 3, column 2" --system "$S" --track "$T/nan.csv" --speeds 5
 expect2 "speed > 0" --system "$S" --track rough --speeds 5,0
+# bytes of a Latin-1 file quoted in the message are escaped, valid UTF-8 kept
+printf 'distance,elevation\n0,0\n1,\303\251t\351\n9,0\n' > "$T/latin1.csv"
+expect2 "t\\\\xE9' is not a finite number" --system "$S" --track "$T/latin1.csv" --speeds 5
+grep -q "$(printf '\303\251t')" "$T/err" || { echo "valid UTF-8 lost from the message:"; cat "$T/err"; exit 1; }
+if LC_ALL=C grep -q "$(printf '\351')" "$T/err"; then echo "raw non-UTF-8 byte in the message:"; cat "$T/err"; exit 1; fi
 expect2 "speed > 0" --system "$S" --track rough --speeds -4
 expect2 "ground-contact" --system "$T/forces.h5" --track rough --speeds 5
 expect2 "ground.implement:z.x" --system "$T/implement.h5" --track rough --speeds 5

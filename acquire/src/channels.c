@@ -352,8 +352,10 @@ fbs_status fbs_channel_table_load(fbs_ctx *ctx, const char *path, fbs_channel_ta
                 st = fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s:%zu: channel %zu is already described on line %zu", path,
                                   ci->line, ci->channel, p.t->rows[i - 1].info.line);
             else if (ci->channel != i + 1)
-                st = fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s: channel %zu has no row (rows must number channels 1..%zu)",
-                                  path, i + 1, p.t->n);
+                st = fbs_ctx_fail(ctx, FBS_ERR_FORMAT,
+                                  "%s:%zu: channel %zu, but channel %zu has no row (a table of %zu rows describes "
+                                  "channels 1..%zu, one row each; use role ignore for unused channels)",
+                                  path, ci->line, ci->channel, i + 1, p.t->n, p.t->n);
         }
     }
     if (st) {

@@ -296,6 +296,9 @@ fbs_status fbs_recording_open(fbs_ctx *ctx, const char *path, const char *datase
     else
         st = open_sndfile(ctx, r);
     fbs__h5_quiet_end(&q);
+    if (!st && r->n_frames == 0)
+        st = fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s: the recording holds no samples (%zu channels, 0 frames)", path,
+                          r->n_ch);
     if (st) {
         fbs_recording_close(r);
         return st;

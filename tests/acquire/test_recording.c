@@ -171,6 +171,15 @@ FBS_TEST(recording_rejects_truncated_and_foreign_files)
     CHECK_INT_EQ(fbs_recording_open(ctx, pt, NULL, &r), FBS_ERR_FORMAT);
     CHECK(strstr(fbs_ctx_message(ctx), "text.wav") != NULL);
     CHECK_INT_EQ(fbs_recording_open(ctx, acq_path("missing.wav"), NULL, &r), FBS_ERR_NOTFOUND);
+    /* a well-formed file of no frames (WAV and HDF5 alike) */
+    const char *pe = acq_path("empty.wav"), *pe5 = acq_path("empty.h5");
+    REQUIRE_OK(ctx, acq_write_rec(ctx, pe, FBS_REC_WAV_FLOAT, 4096, NCH, fr, 0));
+    REQUIRE_OK(ctx, acq_write_rec(ctx, pe5, FBS_REC_HDF5_FLOAT64, 4096, NCH, fr, 0));
+    CHECK_INT_EQ(fbs_recording_open(ctx, pe, NULL, &r), FBS_ERR_FORMAT);
+    CHECK(strstr(fbs_ctx_message(ctx), "empty.wav: the recording holds no samples") != NULL);
+    CHECK_INT_EQ(fbs_recording_open(ctx, pe5, NULL, &r), FBS_ERR_FORMAT);
+    CHECK(strstr(fbs_ctx_message(ctx), "holds no samples") != NULL);
+    CHECK(r == NULL);
     /* a failed writer leaves nothing behind */
     fbs_recording_writer *w = NULL;
     const char *pa = acq_path("aborted.wav");

@@ -26,7 +26,7 @@ static void info_table(const char *name, const fbs_frfset *s)
     const double *f = fbs_frfset_freq_const(s);
     printf("substructure %s\n", name);
     printf("  %-12s%s (%s), %s\n", "quantity", fbs_quantity_name(fbs_frfset_quantity(s)),
-           fbs_quantity_units(fbs_frfset_quantity(s)), fbs_source_name(fbs_frfset_source(s)));
+           fbs_frfset_units(s), fbs_source_name(fbs_frfset_source(s)));
     if (nf)
         printf("  %-12s%zu lines, %g .. %g Hz\n", "frequency", nf, f[0], f[nf - 1]);
     else
@@ -73,7 +73,7 @@ static void info_json(const char *name, const fbs_frfset *s, int first)
     printf("%s\n  {\"name\": ", first ? "" : ",");
     fbs_cli_json_string(stdout, name);
     printf(", \"quantity\": \"%s\", \"units\": \"%s\", \"source\": \"%s\", \"n_freq\": %zu",
-           fbs_quantity_name(fbs_frfset_quantity(s)), fbs_quantity_units(fbs_frfset_quantity(s)),
+           fbs_quantity_name(fbs_frfset_quantity(s)), fbs_frfset_units(s),
            fbs_source_name(fbs_frfset_source(s)), nf);
     if (nf)
         printf(", \"f_min\": %.17g, \"f_max\": %.17g", f[0], f[nf - 1]);

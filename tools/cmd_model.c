@@ -152,7 +152,7 @@ int fbs_cmd_model(int argc, char **argv)
             break;
         }
         case O_Q:
-            if (fbs_quantity_parse(optarg, &so.quantity)) {
+            if (fbs_quantity_parse(optarg, &so.quantity) || !fbs_quantity_is_frf(so.quantity)) {
                 rc = fbs_cli_usage("model", "--quantity must be receptance, mobility or accelerance, not '%s'",
                                    optarg);
                 goto done;

@@ -500,7 +500,7 @@ int fbs_cmd_plot(int argc, char **argv)
         goto done;
     }
     fbs_quantity q = FBS_RECEPTANCE;
-    if (quantity && fbs_quantity_parse(quantity, &q) != FBS_OK) {
+    if (quantity && (fbs_quantity_parse(quantity, &q) != FBS_OK || !fbs_quantity_is_frf(q))) {
         rc = fbs_cli_usage("plot", "--quantity must be receptance, mobility or accelerance, not '%s'", quantity);
         goto done;
     }

@@ -47,6 +47,10 @@ void plot_frf_units(const fbs_frfset *set, size_t out, size_t in, char *buf, siz
         return;
     }
     fbs_quantity q = fbs_frfset_quantity(set);
+    if (!fbs_quantity_is_frf(q)) {
+        snprintf(buf, cap, "%s", *fbs_frfset_units(set) ? fbs_frfset_units(set) : "1");
+        return;
+    }
     snprintf(buf, cap, "%s%s/%s", ro ? "rad" : "m", tail[q], ri ? "(N*m)" : "N");
 }
 

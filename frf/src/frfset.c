@@ -33,23 +33,29 @@ struct fbs_frfset {
     size_t n_diag;
 };
 
-static const char *const quantity_names[] = {"receptance", "mobility", "accelerance"};
-static const char *const quantity_units[] = {"m/N", "m/s/N", "m/s^2/N"};
+static const char *const quantity_names[] = {"receptance", "mobility", "accelerance", "spectrum", "psd", "coherence"};
+static const char *const quantity_units[] = {"m/N", "m/s/N", "m/s^2/N", "", "", "1"};
+enum { N_QUANTITIES = sizeof quantity_names / sizeof quantity_names[0] };
 static const char *const source_names[] = {"measured", "model", "coupled"};
 
 const char *fbs_quantity_name(fbs_quantity q)
 {
-    return (unsigned)q < 3 ? quantity_names[q] : "unknown";
+    return (unsigned)q < N_QUANTITIES ? quantity_names[q] : "unknown";
 }
 
 const char *fbs_quantity_units(fbs_quantity q)
 {
-    return (unsigned)q < 3 ? quantity_units[q] : "";
+    return (unsigned)q < N_QUANTITIES ? quantity_units[q] : "";
+}
+
+int fbs_quantity_is_frf(fbs_quantity q)
+{
+    return q == FBS_RECEPTANCE || q == FBS_MOBILITY || q == FBS_ACCELERANCE;
 }
 
 fbs_status fbs_quantity_parse(const char *name, fbs_quantity *out)
 {
-    for (unsigned i = 0; i < 3; i++)
+    for (unsigned i = 0; i < N_QUANTITIES; i++)
         if (name && strcmp(name, quantity_names[i]) == 0) {
             *out = (fbs_quantity)i;
             return FBS_OK;
@@ -240,14 +246,25 @@ void fbs_frfset_set_input_kind(fbs_frfset *s, size_t j, fbs_input_kind kind)
 }
 
 fbs_quantity fbs_frfset_quantity(const fbs_frfset *s) { return s->quantity; }
+
+const char *fbs_frfset_units(const fbs_frfset *s)
+{
+    const char *u = fbs_frfset_meta(s, "uff_units");
+    return (s->quantity == FBS_SPECTRUM || s->quantity == FBS_PSD) && u ? u : fbs_quantity_units(s->quantity);
+}
 void fbs_frfset_set_quantity(fbs_frfset *s, fbs_quantity q) { s->quantity = q; }
 fbs_source fbs_frfset_source(const fbs_frfset *s) { return s->source; }
 void fbs_frfset_set_source(fbs_frfset *s, fbs_source src) { s->source = src; }
 
 fbs_status fbs_frfset_convert(fbs_ctx *ctx, fbs_frfset *s, fbs_quantity q)
 {
-    if ((unsigned)q > 2)
+    if ((unsigned)q >= N_QUANTITIES)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "unknown quantity %d", (int)q);
+    if (q == s->quantity)
+        return FBS_OK;
+    if (!fbs_quantity_is_frf(q) || !fbs_quantity_is_frf(s->quantity))
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "cannot convert %s to %s: only receptance, mobility and accelerance "
+                            "convert into each other", fbs_quantity_name(s->quantity), fbs_quantity_name(q));
     int steps = (int)q - (int)s->quantity;
     if (steps == 0)
         return FBS_OK;

@@ -119,7 +119,7 @@ static fbs_status write_set(fbs_ctx *ctx, hid_t subs, const char *name, const fb
         goto done;
     }
     int bad = fbs__h5_write_string_attr(g, "quantity", fbs_quantity_name(fbs_frfset_quantity(s))) < 0 ||
-              fbs__h5_write_string_attr(g, "units", fbs_quantity_units(fbs_frfset_quantity(s))) < 0 ||
+              fbs__h5_write_string_attr(g, "units", fbs_frfset_units(s)) < 0 ||
               fbs__h5_write_string_attr(g, "source", fbs_source_name(fbs_frfset_source(s))) < 0 ||
               fbs__h5_write_u64_attr(g, "n_freq", n_f) < 0 || fbs__h5_write_u64_attr(g, "n_out", n_out) < 0 ||
               fbs__h5_write_u64_attr(g, "n_in", n_in) < 0;

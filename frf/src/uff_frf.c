@@ -504,7 +504,11 @@ static fbs_status build_set(fbs_ctx *ctx, const fbs_uff *uff, const group *g, co
     if (filled < no * ni)
         fbs_ctx_log(ctx, "%s: %zu of %zu entries (output, input) of the %zu x %zu matrix are not in the file; "
                     "they are NaN", o->source_file ? o->source_file : "UFF", no * ni - filled, no * ni, no, ni);
-    fbs_frfset_set_quantity(s, g->quantity >= 0 ? (fbs_quantity)g->quantity : FBS_RECEPTANCE);
+    static const fbs_quantity cls_quantity[] = {[CLS_SPECTRUM] = FBS_SPECTRUM, [CLS_PSD] = FBS_PSD,
+                                                [CLS_COHERENCE] = FBS_COHERENCE};
+    fbs_frfset_set_quantity(s, g->cls != CLS_FRF      ? cls_quantity[g->cls]
+                               : g->quantity >= 0 ? (fbs_quantity)g->quantity
+                                                  : FBS_RECEPTANCE);
     fbs_source src = FBS_SOURCE_MEASURED;
     if (g->source[0])
         fbs_source_parse(g->source, &src);
@@ -835,6 +839,12 @@ fbs_status fbs_uff_export_frfsets(fbs_ctx *ctx, const char *path, const fbs_frfs
         for (int c = 0; fn && c < 4; c++)
             if (strcmp(fn, cls_names[c]) == 0)
                 cls = c;
+        switch (fbs_frfset_quantity(set)) { /* the quantity decides when it is not an FRF */
+        case FBS_SPECTRUM: cls = CLS_SPECTRUM; break;
+        case FBS_PSD: cls = CLS_PSD; break;
+        case FBS_COHERENCE: cls = CLS_COHERENCE; break;
+        default: break;
+        }
         double x_min = 0, dx = 0;
         bool even = even_axis(f, nf, &x_min, &dx);
         if (!even && !o.binary) {

@@ -95,6 +95,9 @@ fbs_status fbs_coupling_add(fbs_ctx *ctx, fbs_coupling *c, const char *name, con
         fbs_ctx_prefix(ctx, "substructure '%s'", name);
         return st;
     }
+    if (!fbs_quantity_is_frf(fbs_frfset_quantity(set)))
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "substructure '%s' holds %s data, not FRFs: it cannot be coupled", name,
+                            fbs_quantity_name(fbs_frfset_quantity(set)));
     char *copy;
     if ((st = fbs__strdup(ctx, name, &copy)))
         return st;

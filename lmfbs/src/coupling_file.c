@@ -302,6 +302,9 @@ static fbs_status check_axis(parser *p, const fbs_coupling_file *f, const cf_sub
                             "couple FRFs on one axis or set interpolate: true",
                             s->name, fs[k], k, what, ref[k]);
     }
+    if (!fbs_quantity_is_frf(fbs_frfset_quantity(s->set)))
+        return perr(p, s->src, FBS_ERR_FORMAT, "substructure '%s' holds %s data, not FRFs: it cannot be coupled",
+                    s->name, fbs_quantity_name(fbs_frfset_quantity(s->set)));
     if (fbs_frfset_quantity(s->set) != FBS_RECEPTANCE && ns && fs[0] == 0.0)
         return perr(p, s->src, FBS_ERR_RANGE,
                     "substructure '%s' is a %s with a 0 Hz line: it cannot be converted to receptance there; drop the "
@@ -762,7 +765,8 @@ static fbs_status parse_result(parser *p, const yaml_node_t *n, fbs_coupling_fil
         return st;
     const yaml_node_t *nq = map_get(p, n, "quantity"), *no = map_get(p, n, "outputs"), *ni = map_get(p, n, "inputs"),
                       *nt = map_get(p, n, "transmissibility");
-    if (nq && (!scalar(nq) || fbs_quantity_parse(scalar(nq), &f->opts.quantity)))
+    if (nq && (!scalar(nq) || fbs_quantity_parse(scalar(nq), &f->opts.quantity) ||
+               !fbs_quantity_is_frf(f->opts.quantity)))
         return perr(p, nq, FBS_ERR_FORMAT, "result.quantity must be receptance, mobility or accelerance");
     if (no && (st = get_list(p, no, "result.outputs", &f->outputs, &f->n_out)))
         return st;

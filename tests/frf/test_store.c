@@ -280,3 +280,65 @@ FBS_TEST(store_update_keeps_rich_provenance)
     fbs_frfset_destroy(b);
     fbs_ctx_destroy(ctx);
 }
+
+/* Spectra, PSDs and coherence-only sets keep what they are: the names
+ * parse, the store writes them with their own units and reads them back,
+ * and they refuse conversion into FRF quantities. */
+FBS_TEST(store_keeps_non_frf_quantities)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    static const struct {
+        fbs_quantity q;
+        const char *name, *units_meta, *units;
+    } cases[] = {{FBS_SPECTRUM, "spectrum", "m^2/s^4", "m^2/s^4"},
+                 {FBS_PSD, "psd", "m^2/s^3", "m^2/s^3"},
+                 {FBS_COHERENCE, "coherence", NULL, "1"}};
+    const char *path = tmp_path("non_frf.h5");
+    unlink(path);
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        fbs_quantity q;
+        REQUIRE_OK(ctx, fbs_quantity_parse(cases[c].name, &q));
+        CHECK_INT_EQ(q, cases[c].q);
+        CHECK(!fbs_quantity_is_frf(q));
+        CHECK_STR_EQ(fbs_quantity_name(q), cases[c].name);
+        fbs_frfset *a = make_set(ctx, 5, 2, 1);
+        REQUIRE(a);
+        fbs_frfset_set_quantity(a, q);
+        if (cases[c].units_meta)
+            REQUIRE_OK(ctx, fbs_frfset_set_meta(ctx, a, "uff_units", cases[c].units_meta));
+        CHECK_STR_EQ(fbs_frfset_units(a), cases[c].units);
+        for (int t = FBS_RECEPTANCE; t <= FBS_ACCELERANCE; t++) {
+            CHECK_INT_EQ(fbs_frfset_convert(ctx, a, (fbs_quantity)t), FBS_ERR_ARG);
+            CHECK_INT_EQ(fbs_frfset_quantity(a), q);
+        }
+        const fbs_frfset *one[1] = {a};
+        const char *nm[1] = {cases[c].name};
+        REQUIRE_OK(ctx, fbs_store_write(ctx, path, one, nm, 1, 0));
+        fbs_frfset *b = NULL;
+        REQUIRE_OK(ctx, fbs_store_read(ctx, path, cases[c].name, &b));
+        CHECK_INT_EQ(fbs_frfset_quantity(b), q);
+        CHECK_STR_EQ(fbs_frfset_units(b), cases[c].units);
+        for (size_t k = 0; k < 5; k++)
+            for (size_t i = 0; i < 2; i++)
+                CHECK(fbs_frfset_line(b, k)[i] == fbs_frfset_line(a, k)[i]);
+        fbs_frfset_destroy(a);
+        fbs_frfset_destroy(b);
+    }
+    /* the units attribute as other readers see it */
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd,
+             "%s -c \"import h5py,sys; g=h5py.File(sys.argv[1])['substructures']; "
+             "u=[(n, g[n].attrs['quantity'], g[n].attrs['units']) for n in ('spectrum','psd','coherence')]; "
+             "sys.exit(0 if u==[('spectrum','spectrum','m^2/s^4'),('psd','psd','m^2/s^3'),"
+             "('coherence','coherence','1')] else print(u) or 1)\" %s",
+             FBS_PYTHON, path);
+    CHECK_INT_EQ(system(cmd), 0);
+    /* an FRF set converts to its own quantity only between FRFs */
+    fbs_frfset *r = make_set(ctx, 3, 1, 1);
+    REQUIRE(r);
+    CHECK_INT_EQ(fbs_frfset_convert(ctx, r, FBS_PSD), FBS_ERR_ARG);
+    CHECK_INT_EQ(fbs_frfset_quantity(r), FBS_RECEPTANCE);
+    fbs_frfset_destroy(r);
+    fbs_ctx_destroy(ctx);
+}

@@ -201,6 +201,12 @@ FBS_TEST(uff_records_grouped_into_sets)
     REQUIRE(fbs_frfset_n_out(s) == 1 && fbs_frfset_n_in(s) == 1);
     CHECK_STR_EQ(fbs_frfset_meta(s, "uff_function"), "psd");
     CHECK_STR_EQ(fbs_frfset_meta(s, "uff_units"), "m^2/s^3");
+    CHECK_INT_EQ(fbs_frfset_quantity(s), FBS_PSD);
+    CHECK_STR_EQ(fbs_frfset_units(s), "m^2/s^3");
+    CHECK_INT_EQ(fbs_frfset_convert(ctx, s, FBS_RECEPTANCE), FBS_ERR_ARG); /* a PSD is no FRF */
+    CHECK(strstr(fbs_ctx_message(ctx), "cannot convert psd to receptance") != NULL);
+    CHECK_INT_EQ(fbs_frfset_convert(ctx, s, FBS_PSD), FBS_OK);
+    CHECK_NEAR(creal(fbs_frfset_line(s, 2)[0]), 3e-3 * 9.80665 * 9.80665, 1e-15); /* untouched */
     CHECK_STR_EQ(fbs_frfset_input(s, 0), "1:z");
     CHECK_NEAR(creal(fbs_frfset_line(s, 2)[0]), 3e-3 * 9.80665 * 9.80665, 1e-15);
     /* set 3: the receptance on the other axis */

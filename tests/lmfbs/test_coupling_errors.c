@@ -65,6 +65,15 @@ FBS_TEST(error_bad_substructures)
     CHECK_INT_EQ(fbs_coupling_add(x.ctx, x.cp, "bare", bare, 1, NULL), FBS_ERR_ARG);
     CHECK(has(x.ctx, "substructure 'bare'"));
     fbs_frfset_destroy(bare);
+    /* spectra, PSDs and coherence are no admittances */
+    fbs_frfset *psd = NULL;
+    REQUIRE_OK(x.ctx, fbs_frfset_copy(x.ctx, x.a, &psd));
+    for (int q = FBS_SPECTRUM; q <= FBS_COHERENCE; q++) {
+        fbs_frfset_set_quantity(psd, (fbs_quantity)q);
+        CHECK_INT_EQ(fbs_coupling_add(x.ctx, x.cp, "psd", psd, 1, NULL), FBS_ERR_ARG);
+        CHECK(has(x.ctx, "not FRFs: it cannot be coupled"));
+    }
+    fbs_frfset_destroy(psd);
     CHECK_INT_EQ(fbs_coupling_n_substructures(x.cp), 3);
     CHECK(fbs_coupling_find(x.cp, "B") == 1);
     CHECK(fbs_coupling_find(x.cp, "Z") == (size_t)-1);

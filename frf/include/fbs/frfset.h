@@ -17,10 +17,17 @@
 extern "C" {
 #endif
 
+/* What a set holds. The first three are FRFs, convertible into each other;
+ * the others come from imported files (UFF spectra, PSDs, coherence) and
+ * are kept as they are: they cannot be converted, coupled or synthesised.
+ * The units of spectra and PSDs are in the set's "uff_units" metadata. */
 typedef enum fbs_quantity {
     FBS_RECEPTANCE = 0,  /* m/N */
     FBS_MOBILITY = 1,    /* m/s/N */
-    FBS_ACCELERANCE = 2  /* m/s^2/N */
+    FBS_ACCELERANCE = 2, /* m/s^2/N */
+    FBS_SPECTRUM = 3,    /* auto or cross spectra (units e.g. (m/s^2)^2) */
+    FBS_PSD = 4,         /* power spectral densities (units e.g. (m/s^2)^2/Hz) */
+    FBS_COHERENCE = 5    /* coherence only (1) */
 } fbs_quantity;
 
 typedef enum fbs_input_kind {
@@ -36,10 +43,14 @@ typedef enum fbs_source {
 
 typedef struct fbs_frfset fbs_frfset;
 
-/* Name ("receptance", ...) and SI units ("m/N", ...) of a quantity; static. */
+/* Name ("receptance", ..., "spectrum", "psd", "coherence") and SI units
+ * ("m/N", ...; "" for spectra and PSDs, whose units vary, "1" for
+ * coherence) of a quantity; static. */
 FBS_API const char *fbs_quantity_name(fbs_quantity q);
 FBS_API const char *fbs_quantity_units(fbs_quantity q);
-/* Parses a quantity name; FBS_ERR_ARG when unknown. */
+/* Nonzero for receptance, mobility and accelerance. */
+FBS_API int fbs_quantity_is_frf(fbs_quantity q);
+/* Parses a quantity name (any of the six); FBS_ERR_ARG when unknown. */
 FBS_API fbs_status fbs_quantity_parse(const char *name, fbs_quantity *out);
 FBS_API const char *fbs_source_name(fbs_source s);
 FBS_API fbs_status fbs_source_parse(const char *name, fbs_source *out);
@@ -86,11 +97,15 @@ FBS_API fbs_input_kind fbs_frfset_input_kind(const fbs_frfset *set, size_t j);
 FBS_API void fbs_frfset_set_input_kind(fbs_frfset *set, size_t j, fbs_input_kind kind);
 
 FBS_API fbs_quantity fbs_frfset_quantity(const fbs_frfset *set);
+/* SI units of the force columns: those of the quantity, or for spectra and
+ * PSDs their "uff_units" metadata ("" when unknown). Owned by the set. */
+FBS_API const char *fbs_frfset_units(const fbs_frfset *set);
 /* Relabels without touching the data (for data already in that quantity). */
 FBS_API void fbs_frfset_set_quantity(fbs_frfset *set, fbs_quantity q);
 /* Converts force columns to quantity q by factors of (j 2 pi f); a line at
  * f = 0 converting from receptance to a higher quantity becomes 0, and
- * converting down from f = 0 fails with FBS_ERR_RANGE. */
+ * converting down from f = 0 fails with FBS_ERR_RANGE; FBS_ERR_ARG when
+ * either quantity is not an FRF (a set is always "converted" to its own). */
 FBS_API fbs_status fbs_frfset_convert(fbs_ctx *ctx, fbs_frfset *set, fbs_quantity q);
 
 FBS_API fbs_source fbs_frfset_source(const fbs_frfset *set);

@@ -33,6 +33,7 @@ static const char *const help =
     "  --exp-decay A          exponential window exp(-A t) on responses and force, 1/s (default 0)\n"
     "  --exp-end V            ... or give the window's value V at the end of the record\n"
     "  --no-exp-force         exponential window on the responses only\n"
+    "  --baseline             subtract each channel's pre-trigger mean per hit (sensor offsets, drift)\n"
     "  --double-hit F         second pulse above F of the peak: double hit (default 0.1)\n"
     "  --clip F               |sample| >= F of full scale: overload (default 0.99)\n"
     "  --weak F               peak below F of the file's median peak: too weak (default 0.2)\n"
@@ -54,7 +55,7 @@ static const char *const help =
 
 enum {
     O_CHANNELS = 256, O_IMPACT, O_RANDOM, O_ESTIMATOR, O_NAME, O_DATASET, O_TRIG, O_SLOPE, O_HYST, O_PRE, O_RECLEN,
-    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
+    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_BASELINE, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
     O_WINDOW, O_SKIP, O_DETREND, O_FMIN, O_FMAX, O_FORMAT, O_THREADS
 };
 
@@ -256,6 +257,7 @@ int fbs_cmd_frf(int argc, char **argv)
         {"force-window", required_argument, NULL, O_FWIN}, {"force-taper", required_argument, NULL, O_FTAPER},
         {"exp-decay", required_argument, NULL, O_EXPDECAY}, {"exp-end", required_argument, NULL, O_EXPEND},
         {"no-exp-force", no_argument, NULL, O_NOEXPF},     {"double-hit", required_argument, NULL, O_DOUBLE},
+        {"baseline", no_argument, NULL, O_BASELINE},
         {"clip", required_argument, NULL, O_CLIP},         {"weak", required_argument, NULL, O_WEAK},
         {"min-force", required_argument, NULL, O_MINF},    {"nperseg", required_argument, NULL, O_NPERSEG},
         {"overlap", required_argument, NULL, O_OVERLAP},   {"window", required_argument, NULL, O_WINDOW},
@@ -320,6 +322,7 @@ int fbs_cmd_frf(int argc, char **argv)
         case O_EXPDECAY: NUM(io.exp_decay, v >= 0, "a decay rate >= 0 (1/s)"); break;
         case O_EXPEND: NUM(exp_end, v > 0 && v <= 1, "a window value in (0, 1]"); break;
         case O_NOEXPF: io.exp_on_force = 0; break;
+        case O_BASELINE: io.baseline = 1; break;
         case O_DOUBLE: NUM(io.double_hit, v > 0 && v < 1, "a fraction in (0, 1)"); break;
         case O_CLIP: NUM(io.clip_level, v > 0 && v <= 1, "a fraction in (0, 1]"); break;
         case O_WEAK: NUM(io.weak_fraction, v >= 0 && v < 1, "a fraction in [0, 1)"); break;

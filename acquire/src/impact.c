@@ -114,6 +114,8 @@ fbs_status fbs_impact_create(fbs_ctx *ctx, const fbs_impact_options *o, fbs_impa
         !(o->pretrigger < o->record_length))
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "need record length > 0 and 0 <= pretrigger < record length "
                             "(got %g s and %g s)", o->record_length, o->pretrigger);
+    if (o->baseline && !(o->pretrigger > 0.0))
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "baseline removal needs a pre-trigger (pretrigger > 0 s)");
     if (!isfinite(o->force_window) || !(o->force_taper >= 0.0) || !isfinite(o->force_taper) ||
         !(o->exp_decay >= 0.0) || !isfinite(o->exp_decay))
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "force window, taper and exponential decay must be finite and >= 0");
@@ -146,6 +148,9 @@ static fbs_status setup(fbs_ctx *ctx, fbs_impact *imp, double fs)
                             o->record_length, fs, n);
     imp->N = (size_t)n;
     imp->pre = (size_t)floor(o->pretrigger * fs + 0.5);
+    if (o->baseline && imp->pre == 0)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "baseline removal: a pre-trigger of %g s holds no sample at %g Hz",
+                            o->pretrigger, fs);
     imp->nl = imp->N / 2 + 1;
     fbs_status st;
     if ((st = fbs__calloc(ctx, imp->N, sizeof(double), &imp->wf)) ||
@@ -183,30 +188,36 @@ static fbs_status new_hit(fbs_ctx *ctx, fbs_impact *imp, hit_t **out)
     return FBS_OK;
 }
 
+/* Mean of channel c over the first n frames (the pre-trigger). */
+static double pre_mean(const double *rec, size_t nc, size_t c, size_t n)
+{
+    double s = 0.0;
+    for (size_t t = 0; t < n; t++)
+        s += rec[t * nc + c];
+    return s / (double)n;
+}
+
 /* Screens a complete record (rec: N frames of nc channels, force first)
  * and computes its windowed spectra. */
 static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanmap *m, const double *rec, hit_t *h,
                                 double dir)
 {
-    const size_t N = imp->N, nc = m->n_ch, nl = imp->nl;
+    const size_t N = imp->N, nc = m->n_ch, nl = imp->nl, pre = imp->o.baseline ? imp->pre : 0;
     const double thr_frac = imp->o.double_hit;
+    const double f0 = pre ? pre_mean(rec, nc, 0, pre) : 0.0;
     /* peak in the slope's direction */
     double peak = 0.0;
-    size_t ipk = 0;
     for (size_t t = 0; t < N; t++)
-        if (dir * rec[t * nc] > peak) {
-            peak = dir * rec[t * nc];
-            ipk = t;
-        }
+        if (dir * (rec[t * nc] - f0) > peak)
+            peak = dir * (rec[t * nc] - f0);
     h->pub.peak = peak;
-    (void)ipk;
     /* pulses: upward crossings of thr, re-armed below thr / 2 */
     double thr = thr_frac * peak;
     int armed = 1, pulses = 0;
     size_t second = 0;
     double second_peak = 0.0;
     for (size_t t = 0; t < N; t++) {
-        double v = dir * rec[t * nc];
+        double v = dir * (rec[t * nc] - f0);
         if (armed && v > thr) {
             if (++pulses == 2)
                 second = t;
@@ -248,8 +259,9 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
         return st;
     for (size_t c = 0; c < nc; c++) {
         const double *w = c == 0 ? imp->wf : imp->we;
+        const double b = pre ? pre_mean(rec, nc, c, pre) : 0.0;
         for (size_t t = 0; t < N; t++)
-            imp->fft_in[t] = rec[t * nc + c] * w[t];
+            imp->fft_in[t] = (rec[t * nc + c] - b) * w[t];
         fftw_execute(imp->plan);
         memcpy(h->z + c * nl, imp->fft_out, nl * sizeof(double complex));
     }
@@ -627,6 +639,9 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimato
             goto done;
         snprintf(b, sizeof b, "%.17g", o->exp_decay);
         if ((st = fbs_frfset_set_meta(ctx, set, "exp_decay_per_s", b)))
+            goto done;
+        if ((st = fbs_frfset_set_meta(ctx, set, "baseline",
+                                      o->baseline ? "pre-trigger mean removed per hit and channel" : "none")))
             goto done;
         snprintf(b, sizeof b, "double hit above %.3g of the peak; overload at %.3g of full scale; too weak below %.3g of "
                  "the median peak or %.4g N", o->double_hit, o->clip_level, o->weak_fraction, o->min_force);

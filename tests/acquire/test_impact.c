@@ -65,6 +65,24 @@ static fbs_channel_table *table2(fbs_ctx *ctx, const char *name, double sens_x, 
     return t;
 }
 
+/* Worst error of the estimated 2 x 2 accelerance relative to each column's
+ * peak, against the exact FRF. */
+static double worst_vs_truth(const sim_system *sys, const fbs_frfset *set)
+{
+    double worst = 0;
+    for (size_t j = 0; j < 2; j++)
+        for (size_t i = 0; i < 2; i++) {
+            double mx = 0, err = 0;
+            for (size_t k = 0; k < fbs_frfset_n_freq(set); k++) {
+                double complex tr = sim_frf(sys, i, j, fbs_frfset_freq_const(set)[k]);
+                mx = fmax(mx, cabs(tr));
+                err = fmax(err, cabs(fbs_frfset_line_const(set, k)[i + 2 * j] - tr));
+            }
+            worst = fmax(worst, err / mx);
+        }
+    return worst;
+}
+
 FBS_TEST(impact_roving_hammer_matches_truth)
 {
     fbs_ctx *ctx;
@@ -107,17 +125,7 @@ FBS_TEST(impact_roving_hammer_matches_truth)
     CHECK(strstr(fbs_frfset_meta(set, "hits"), "accepted") != NULL);
     /* the response decays to e^-17 within the record: the estimate is the
      * exact FRF of the system up to that truncation */
-    double worst = 0;
-    for (size_t j = 0; j < 2; j++)
-        for (size_t i = 0; i < 2; i++) {
-            double mx = 0, err = 0;
-            for (size_t k = 0; k < fbs_frfset_n_freq(set); k++) {
-                double complex tr = sim_frf(&sys, i, j, fbs_frfset_freq(set)[k]);
-                mx = fmax(mx, cabs(tr));
-                err = fmax(err, cabs(fbs_frfset_line(set, k)[i + 2 * j] - tr));
-            }
-            worst = fmax(worst, err / mx);
-        }
+    double worst = worst_vs_truth(&sys, set);
     CHECK(worst < 1e-6);
     if (worst >= 1e-6)
         fprintf(stderr, "roving: worst error relative to the peak %g\n", worst);
@@ -128,6 +136,74 @@ FBS_TEST(impact_roving_hammer_matches_truth)
     CHECK_REL(hv, tr, 1e-5);
     fbs_frfset_destroy(set);
     fbs_impact_destroy(imp);
+    fbs_channel_table_destroy(t);
+    fbs_ctx_destroy(ctx);
+}
+
+/* Sensor offsets (a constant voltage on every channel, different per
+ * channel) ruin the low lines of a plain estimate; with baseline removal
+ * the estimate is the offset-free one. */
+FBS_TEST(impact_baseline_removes_sensor_offsets)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    const double fs = 2048, sens_x = 10.0;
+    sim_system sys = sim_two_dof(fs, 30.0, 0.03, 80.0, 0.02);
+    hit_spec hits[3] = {{0.5, 200, 0, 0}, {4.5, 150, 0, 0}, {8.5, 260, 0, 0}};
+    size_t n = (size_t)(12.0 * fs);
+    const double offset_v[3] = {0.004, -0.03, 0.05}; /* 1.8 N; -3 and 5 m/s^2 */
+    fbs_channel_table *t = table2(ctx, "base.csv", sens_x, "");
+    REQUIRE(t);
+    const char *paths[2] = {acq_path("base_a.h5"), acq_path("base_b.h5")};
+    for (size_t j = 0; j < 2; j++) {
+        double *fr = impact_frames(&sys, j, hits, 3, 0.002, n, sens_x, 0, NULL);
+        for (size_t k = 0; k < n; k++)
+            for (size_t c = 0; c < 3; c++)
+                fr[k * 3 + c] += offset_v[c];
+        REQUIRE_OK(ctx, acq_write_rec(ctx, paths[j], FBS_REC_HDF5_FLOAT64, fs, 3, fr, n));
+        free(fr);
+    }
+    double worst[2] = {0, 0};
+    for (int baseline = 0; baseline < 2; baseline++) {
+        fbs_impact_options o;
+        fbs_impact_options_default(&o);
+        o.record_length = 3.0;
+        o.trigger_level = 0.1;
+        o.baseline = baseline;
+        fbs_impact *imp = NULL;
+        REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+        for (size_t j = 0; j < 2; j++) {
+            fbs_recording *r = NULL;
+            REQUIRE_OK(ctx, fbs_recording_open(ctx, paths[j], NULL, &r));
+            REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, j ? "p2:z" : NULL));
+            fbs_recording_close(r);
+        }
+        CHECK_INT_EQ(fbs_impact_n_hits(imp), 6);
+        for (size_t i = 0; i < fbs_impact_n_hits(imp); i++) {
+            const fbs_hit *h = fbs_impact_hit(imp, i);
+            CHECK_INT_EQ(h->status, FBS_HIT_ACCEPTED);
+            if (baseline) /* the peak above the offset */
+                CHECK_NEAR(h->peak, hits[i % 3].amp, 0.01 * hits[i % 3].amp);
+        }
+        fbs_frfset *set = NULL;
+        REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+        CHECK_STR_EQ(fbs_frfset_meta(set, "baseline"), baseline ? "pre-trigger mean removed per hit and channel" : "none");
+        worst[baseline] = worst_vs_truth(&sys, set);
+        fbs_frfset_destroy(set);
+        fbs_impact_destroy(imp);
+    }
+    fprintf(stderr, "offsets: worst error relative to the peak %.3g without, %.3g with baseline removal\n", worst[0],
+            worst[1]);
+    CHECK(worst[0] > 1e-2);
+    CHECK(worst[1] < 1e-6);
+    /* baseline removal needs a pre-trigger */
+    fbs_impact_options o;
+    fbs_impact_options_default(&o);
+    o.baseline = 1;
+    o.pretrigger = 0;
+    fbs_impact *imp = NULL;
+    CHECK_INT_EQ(fbs_impact_create(ctx, &o, &imp), FBS_ERR_ARG);
+    CHECK(strstr(fbs_ctx_message(ctx), "pre-trigger") != NULL);
     fbs_channel_table_destroy(t);
     fbs_ctx_destroy(ctx);
 }

@@ -34,6 +34,9 @@ typedef struct fbs_impact_options {
     double clip_level;     /* |sample| >= this fraction of full scale on any used channel is an overload; 0.99 */
     double weak_fraction;  /* peak below this fraction of the median peak of the file: too weak; default 0.2 */
     double min_force;      /* N; peak below it: too weak; default 0 */
+    int baseline;          /* nonzero: each channel's mean over the pre-trigger is subtracted from its record
+                              (sensor offsets, slow drift) before peak, pulses and spectra; needs pretrigger > 0;
+                              clipping is judged on the raw samples. Default 0 */
 } fbs_impact_options;
 
 /* Fills the defaults above. The force range is the channel's full scale

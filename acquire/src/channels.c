@@ -98,8 +98,22 @@ typedef struct {
     int header_done;
     int col[N_COLS]; /* field index of each column */
     size_t n_header;
+    int decimal_comma; /* semicolon-separated table (spreadsheets in many locales): 2,25 means 2.25 */
     fbs_status st;
 } parse_state;
+
+/* A number of the table, with a decimal comma in semicolon tables. */
+static int table_double(const parse_state *p, const char *s, double *out)
+{
+    char buf[64];
+    const char *comma = p->decimal_comma ? strchr(s, ',') : NULL;
+    if (comma && !strchr(s, '.') && !strchr(comma + 1, ',') && strlen(s) < sizeof buf) {
+        snprintf(buf, sizeof buf, "%s", s);
+        buf[comma - s] = '.';
+        s = buf;
+    }
+    return fbs__parse_double(s, out);
+}
 
 static void on_field(void *s, size_t len, void *data)
 {
@@ -242,14 +256,14 @@ static void data_row(parse_state *p)
     }
     if (used || *f[C_SENS]) {
         double s;
-        if (!fbs__parse_double(f[C_SENS], &s) || !(s > 0.0))
+        if (!table_double(p, f[C_SENS], &s) || !(s > 0.0))
             ROWFAIL(C_SENS, "sensitivity must be a positive number of mV per unit, got '%s'", f[C_SENS]);
         r.info.sensitivity = s;
     }
     r.info.full_scale_v = NAN;
     if (*f[C_FS]) {
         double v;
-        if (!fbs__parse_double(f[C_FS], &v) || !(v > 0.0))
+        if (!table_double(p, f[C_FS], &v) || !(v > 0.0))
             ROWFAIL(C_FS, "full_scale_v must be blank (file holds volts) or a positive voltage, got '%s'", f[C_FS]);
         r.info.full_scale_v = v;
     }
@@ -322,9 +336,18 @@ fbs_status fbs_channel_table_load(fbs_ctx *ctx, const char *path, fbs_channel_ta
     ssize_t len;
     while (!st && !p.st && (len = getline(&line, &cap, fp)) > 0) {
         p.line++;
-        if (p.n_fields == 0 && line[0] == '#')
+        char *text = line;
+        if (p.line == 1 && len >= 3 && memcmp(line, "\xEF\xBB\xBF", 3) == 0) { /* UTF-8 byte-order mark */
+            text += 3;
+            len -= 3;
+        }
+        if (p.n_fields == 0 && text[0] == '#')
             continue; /* comment line */
-        if (csv_parse(&cp, line, (size_t)len, on_field, on_row, &p) != (size_t)len && !p.st)
+        if (!p.header_done && p.n_fields == 0 && strchr(text, ';') && !strchr(text, ',')) {
+            csv_set_delim(&cp, ';'); /* the header decides: a semicolon table */
+            p.decimal_comma = 1;
+        }
+        if (csv_parse(&cp, text, (size_t)len, on_field, on_row, &p) != (size_t)len && !p.st)
             p.st = fbs_ctx_fail(ctx, FBS_ERR_FORMAT, "%s:%zu: CSV syntax error (%s)", path, p.line,
                                 csv_strerror(csv_error(&cp)));
     }

@@ -23,18 +23,27 @@ size_t fbs__csv_split(char *line, char **fields, size_t max, bool *more)
     if (hash)
         *hash = '\0';
     char *s = trim(line);
+    if (strncmp(s, "\xEF\xBB\xBF", 3) == 0) /* UTF-8 byte-order mark */
+        s = trim(s + 3);
     if (!*s)
         return 0;
-    bool blanks = !strpbrk(s, ",;\t");
+    /* semicolons separate: commas are decimal commas (spreadsheets in many
+     * locales); else commas or tabs; else blanks */
+    bool semi = strchr(s, ';') != NULL;
+    bool blanks = !semi && !strpbrk(s, ",\t");
+    const char *seps = semi ? ";" : blanks ? " " : ",\t";
     size_t n = 0;
     char *p = s;
     for (;;) {
-        char *end = blanks ? strpbrk(p, " ") : strpbrk(p, ",;\t");
+        char *end = strpbrk(p, seps);
         if (end)
             *end = '\0';
-        if (n < max)
+        if (n < max) {
             fields[n] = trim(p);
-        else
+            char *comma = semi ? strchr(fields[n], ',') : NULL;
+            if (comma && !strchr(fields[n], '.') && !strchr(comma + 1, ','))
+                *comma = '.';
+        } else
             *more = true;
         n++;
         if (!end)

@@ -44,6 +44,30 @@ FBS_TEST(channels_parse_and_convert)
         CHECK(fbs_channel_table_get(t2, i)->to_si == fbs_channel_table_get(t, i)->to_si);
     }
     fbs_channel_table_destroy(t2);
+    /* the same table as spreadsheets write it: byte-order mark and CR LF, or
+     * semicolons with decimal commas */
+    static const char *const dialects[2] = {
+        "\xEF\xBB\xBF" "# a comment line\r\nchannel,name,role,dof,sensitivity,unit,full_scale_v\r\n"
+        "3,\"seat, left\",response,seat:-z,100,g,10\r\n1,hammer,force,frame:z,2.25,N,\r\n"
+        "2,frame acc,response,frame:x,10.2,m/s^2,5\r\n4,spare,ignore,,,,\r\n",
+        "\xEF\xBB\xBF" "channel;name;role;dof;sensitivity;unit;full_scale_v\n"
+        "3;seat, left;response;seat:-z;100;g;10\n1;hammer;force;frame:z;2,25;N;\n"
+        "2;frame acc;response;frame:x;10,2;m/s^2;5\n4;spare;ignore;;;;\n"};
+    for (int d = 0; d < 2; d++) {
+        const char *pd = acq_path(d ? "semicolon.csv" : "bom_crlf.csv");
+        REQUIRE(acq_write_text(pd, dialects[d]) == 0);
+        fbs_channel_table *td = NULL;
+        REQUIRE_OK(ctx, fbs_channel_table_load(ctx, pd, &td));
+        REQUIRE(fbs_channel_table_count(td) == 4);
+        for (size_t i = 0; i < 4; i++) {
+            const fbs_channel_info *a = fbs_channel_table_get(td, i), *b = fbs_channel_table_get(t, i);
+            CHECK_STR_EQ(a->name, b->name);
+            CHECK_STR_EQ(a->dof, b->dof);
+            CHECK_INT_EQ(a->role, b->role);
+            CHECK(a->to_si == b->to_si || (isnan(a->to_si) && isnan(b->to_si)));
+        }
+        fbs_channel_table_destroy(td);
+    }
     fbs_channel_table_destroy(t);
     fbs_ctx_destroy(ctx);
 }

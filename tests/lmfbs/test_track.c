@@ -309,6 +309,18 @@ FBS_TEST(track_csv_and_bad_input)
     CHECK_NEAR(fbs_track_left(t)[1], 0.02, 0);
     CHECK_STR_EQ(fbs_track_name(t), "track_test.csv");
     fbs_track_destroy(t);
+    /* spreadsheet dialects: BOM, CR LF, semicolons with decimal commas, tabs */
+    static const char *const dialects[] = {"\xEF\xBB\xBF" "0;0,00;0,01\r\n0,5;0,02;0\r\n1;-0,01;0,005\r\n",
+                                           "distance\tleft\tright\n0\t0\t0.01\n0.5\t0.02\t0\n1\t-0.01\t0.005\n"};
+    for (size_t d = 0; d < 2; d++) {
+        REQUIRE(write_file(p, dialects[d]));
+        REQUIRE_OK(ctx, fbs_track_read_csv(ctx, p, &t));
+        CHECK_INT_EQ(fbs_track_n(t), 3);
+        CHECK_NEAR(fbs_track_x(t)[1], 0.5, 0);
+        CHECK_NEAR(fbs_track_left(t)[2], -0.01, 0);
+        CHECK_NEAR(fbs_track_right(t)[2], 0.005, 0);
+        fbs_track_destroy(t);
+    }
     REQUIRE(write_file(p, "0 0.1\n1 0.2\n2 0.1\n")); /* one track, blank separated */
     REQUIRE_OK(ctx, fbs_track_read_csv(ctx, p, &t));
     CHECK_INT_EQ(fbs_track_n(t), 3);

@@ -262,6 +262,38 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
         const double b = pre ? pre_mean(rec, nc, c, pre) : 0.0;
         for (size_t t = 0; t < N; t++)
             imp->fft_in[t] = (rec[t * nc + c] - b) * w[t];
+        if (c > 0) {
+            /* leakage: the amplitude of the response left in the last 5 % of
+             * the windowed record (its r.m.s. times sqrt 2, less the sensor
+             * noise that the pre-trigger shows, windowed alike), relative to
+             * the peak */
+            size_t t_end = N - (N / 20 > 0 ? N / 20 : 1), n_end = N - t_end;
+            double pk = 0.0, e2 = 0.0, w2 = 0.0;
+            for (size_t t = 0; t < N; t++) {
+                double a = fabs(imp->fft_in[t]);
+                pk = a > pk ? a : pk;
+                if (t >= t_end) {
+                    e2 += a * a;
+                    w2 += w[t] * w[t];
+                }
+            }
+            double noise2 = 0.0;
+            if (imp->pre >= 2) {
+                double mu = pre_mean(rec, nc, c, imp->pre);
+                for (size_t t = 0; t < imp->pre; t++)
+                    noise2 += (rec[t * nc + c] - mu) * (rec[t * nc + c] - mu);
+                noise2 /= (double)(imp->pre - 1);
+            }
+            /* counted only when the end stands out of the noise (r.m.s.
+             * above twice the noise's): variance estimates of short
+             * pre-triggers scatter */
+            double sig2 = e2 > 4.0 * noise2 * w2 ? (e2 - noise2 * w2) / (double)n_end : 0.0;
+            double ratio = pk > 0.0 && sig2 > 0.0 ? sqrt(2.0 * sig2) / pk : 0.0;
+            if (ratio > h->pub.tail || h->pub.tail_channel == 0) {
+                h->pub.tail = ratio;
+                h->pub.tail_channel = m->src[c] + 1;
+            }
+        }
         fftw_execute(imp->plan);
         memcpy(h->z + c * nl, imp->fft_out, nl * sizeof(double complex));
     }
@@ -526,11 +558,11 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "impact_hits_csv: NULL argument");
     *out = NULL;
     fbs__buf b = {0};
-    fbs__buf_printf(&b, "hit,file,time_s,force_dof,peak_N,status,reason");
+    fbs__buf_printf(&b, "hit,file,time_s,force_dof,peak_N,record_end,status,reason");
     for (size_t i = 0; i < imp->n_hits; i++) {
         const fbs_hit *h = &imp->hits[i].pub;
-        fbs__buf_printf(&b, "\n%zu,\"%s\",%.6f,%s,%.6g,%s,\"%s\"", h->number, h->file, h->time, h->force_dof, h->peak,
-                        fbs_hit_status_name(h->status), h->reason);
+        fbs__buf_printf(&b, "\n%zu,\"%s\",%.6f,%s,%.6g,%.4g,%s,\"%s\"", h->number, h->file, h->time, h->force_dof,
+                        h->peak, h->tail, fbs_hit_status_name(h->status), h->reason);
     }
     if (b.failed) {
         fbs__buf_free(&b);
@@ -643,6 +675,28 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimato
         if ((st = fbs_frfset_set_meta(ctx, set, "baseline",
                                       o->baseline ? "pre-trigger mean removed per hit and channel" : "none")))
             goto done;
+        size_t n_leak = 0, n_acc = 0, worst = 0;
+        for (size_t i = 0; i < imp->n_hits; i++) {
+            const fbs_hit *hp = &imp->hits[i].pub;
+            if (hp->status != FBS_HIT_ACCEPTED)
+                continue;
+            n_acc++;
+            if (hp->tail > imp->hits[worst].pub.tail || imp->hits[worst].pub.status != FBS_HIT_ACCEPTED)
+                worst = i;
+            n_leak += hp->tail > FBS_IMPACT_TAIL_WARN;
+        }
+        snprintf(b, sizeof b, "%.4g", n_acc ? imp->hits[worst].pub.tail : 0.0);
+        if ((st = fbs_frfset_set_meta(ctx, set, "record_end_max", b)))
+            goto done;
+        if (n_leak) {
+            const fbs_hit *hp = &imp->hits[worst].pub;
+            fbs_ctx_log(ctx,
+                        "warning: %zu of %zu accepted hits keep more than %g %% of a response's peak in the last 5 %% "
+                        "of the record (worst %.1f %%, channel %zu of %s, hit %zu): the FRFs leak; lengthen the "
+                        "record or add an exponential window",
+                        n_leak, n_acc, 100.0 * FBS_IMPACT_TAIL_WARN, 100.0 * hp->tail, hp->tail_channel, hp->file,
+                        hp->number);
+        }
         snprintf(b, sizeof b, "double hit above %.3g of the peak; overload at %.3g of full scale; too weak below %.3g of "
                  "the median peak or %.4g N", o->double_hit, o->clip_level, o->weak_fraction, o->min_force);
         if ((st = fbs_frfset_set_meta(ctx, set, "screening", b)))

@@ -113,6 +113,7 @@ FBS_TEST(impact_roving_hammer_matches_truth)
     for (size_t i = 0; i < fbs_impact_n_hits(imp); i++) {
         const fbs_hit *h = fbs_impact_hit(imp, i);
         CHECK_INT_EQ(h->status, FBS_HIT_ACCEPTED);
+        CHECK(h->tail < 1e-6); /* decayed to e^-17 */
         CHECK_NEAR(h->peak, hits[i % 4].amp, 0.01 * hits[i % 4].amp);
         CHECK_NEAR(h->time, hits[i % 4].t, 0.002);
     }
@@ -208,6 +209,60 @@ FBS_TEST(impact_baseline_removes_sensor_offsets)
     fbs_ctx_destroy(ctx);
 }
 
+/* Leakage check: a lightly damped system in a short record keeps much of
+ * its response at the record end; an exponential window e^(-a t) lowers
+ * that share by about e^(-a T). A record long enough to decay keeps none. */
+FBS_TEST(impact_record_end_shows_leakage)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    const double fs = 2048, sens_x = 10.0, T = 1.0, a = 4.0;
+    sim_system sys = sim_two_dof(fs, 30.0, 0.004, 80.0, 0.004);
+    hit_spec hits[2] = {{0.5, 200, 0, 0}, {3.5, 150, 0, 0}};
+    size_t n = (size_t)(6.0 * fs);
+    fbs_channel_table *t = table2(ctx, "leak.csv", sens_x, "");
+    REQUIRE(t);
+    double *fr = impact_frames(&sys, 0, hits, 2, 0.002, n, sens_x, 0, NULL);
+    const char *p = acq_path("leak.h5");
+    REQUIRE_OK(ctx, acq_write_rec(ctx, p, FBS_REC_HDF5_FLOAT64, fs, 3, fr, n));
+    free(fr);
+    double tail[2][2];
+    for (int w = 0; w < 2; w++) {
+        fbs_impact_options o;
+        fbs_impact_options_default(&o);
+        o.record_length = T;
+        o.exp_decay = w ? a : 0.0;
+        fbs_impact *imp = NULL;
+        REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+        fbs_recording *r = NULL;
+        REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
+        REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
+        fbs_recording_close(r);
+        REQUIRE(fbs_impact_n_hits(imp) == 2);
+        for (size_t i = 0; i < 2; i++) {
+            const fbs_hit *h = fbs_impact_hit(imp, i);
+            CHECK_INT_EQ(h->status, FBS_HIT_ACCEPTED);
+            CHECK(h->tail_channel == 2 || h->tail_channel == 3);
+            tail[w][i] = h->tail;
+        }
+        fbs_frfset *set = NULL;
+        REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+        CHECK_REL(strtod(fbs_frfset_meta(set, "record_end_max"), NULL), fmax(tail[w][0], tail[w][1]), 1e-3);
+        fbs_frfset_destroy(set);
+        fbs_impact_destroy(imp);
+    }
+    for (size_t i = 0; i < 2; i++) {
+        /* slowest decay 2 pi 30 Hz 0.004 = 0.75/s: about half is left after 1 s */
+        CHECK(tail[0][i] > 0.2 && tail[0][i] > FBS_IMPACT_TAIL_WARN);
+        double ratio = tail[1][i] / tail[0][i];
+        CHECK(ratio > 0.8 * exp(-a * T) && ratio < 1.5 * exp(-a * 0.9 * T));
+        fprintf(stderr, "hit %zu: record end %.3f without, %.4f with e^(-%g t) (ratio %.4f, e^(-aT) = %.4f)\n", i + 1,
+                tail[0][i], tail[1][i], a, ratio, exp(-a * T));
+    }
+    fbs_channel_table_destroy(t);
+    fbs_ctx_destroy(ctx);
+}
+
 FBS_TEST(impact_screening_reasons)
 {
     fbs_ctx *ctx;
@@ -270,7 +325,7 @@ FBS_TEST(impact_screening_reasons)
     CHECK(err / mx < 0.02);
     char *csv = NULL;
     REQUIRE_OK(ctx, fbs_impact_hits_csv(ctx, imp, &csv));
-    CHECK(strstr(csv, "hit,file,time_s,force_dof,peak_N,status,reason\n1,") == csv);
+    CHECK(strstr(csv, "hit,file,time_s,force_dof,peak_N,record_end,status,reason\n1,") == csv);
     CHECK(strstr(csv, ",double hit,") != NULL);
     free(csv);
     fbs_frfset_destroy(set);

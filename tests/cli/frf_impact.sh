@@ -69,6 +69,14 @@ grep -q "overload on channel 1 (hammer)" summary.txt
 grep -q "8 hits: 6 accepted, 1 double hit, 1 overload" summary.txt
 grep -q "p1:z=3;p2:z=3" summary.txt
 grep -q "coherence at resonances" summary.txt
+# the 3 s records decay: no leakage warning; 0.3 s records do not
+"$FBS" frf --channels channels.csv --impact --record-length 3 --trigger-level 0.01 --hysteresis 0.005 \
+    hits_a.wav -o leak.h5 --name beam > /dev/null 2> decayed.err
+if grep -q "leak" decayed.err; then echo "unexpected leakage warning:"; cat decayed.err; exit 1; fi
+"$FBS" frf --channels channels.csv --impact --record-length 0.3 --trigger-level 0.01 --hysteresis 0.005 \
+    hits_a.wav -o leak.h5 --name beam > /dev/null 2> short.err
+cat short.err
+grep -q "warning: .* accepted hits keep more than 1 % of a response.s peak .* the FRFs leak" short.err
 
 "$FBS_PYTHON" - <<'EOF'
 import h5py

@@ -62,7 +62,17 @@ typedef struct fbs_hit {
     double peak;           /* N, peak force (in the slope's direction) */
     fbs_hit_status status;
     const char *reason;    /* "" when accepted, else e.g. "double hit: second pulse at +0.031 s, 42 % of peak" */
+    double tail;           /* leakage check: amplitude of the windowed response over the last 5 % of the record
+                              (r.m.s. x sqrt 2, less the sensor noise seen in the pre-trigger; 0 when the
+                              end's r.m.s. is below twice the noise's) relative to that channel's peak; the
+                              worst response channel (0 .. 1) */
+    size_t tail_channel;   /* that channel, 1-based in the recording (0: no response channel) */
 } fbs_hit;
+
+/* Windowed responses that keep more than this fraction of their peak at the
+ * record end leak: fbs frf warns (lengthen the record or add an
+ * exponential window). */
+#define FBS_IMPACT_TAIL_WARN 0.01
 
 FBS_API const char *fbs_hit_status_name(fbs_hit_status s);
 

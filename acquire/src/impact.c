@@ -403,6 +403,11 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
     int armed = 0, recording = 0;
     size_t fill = 0, hist_pos = 0, g = 0, number = 0;
     double peak_seen = 0.0;
+    /* with baseline removal the trigger sees the force less its mean over
+     * the pre-trigger before each sample (a running sum over the history
+     * ring, summed afresh each time the ring wraps) */
+    const int base_trig = imp->o.baseline && pre > 0;
+    double base_sum = 0.0;
     hit_t *cur = NULL;
     snprintf(what, sizeof what, "%s", path);
     for (;;) {
@@ -415,6 +420,8 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
             const double *fr = rd.si + t * nc;
             double s = dir * fr[0];
             peak_seen = s > peak_seen ? s : peak_seen;
+            if (base_trig && g > 0)
+                s -= dir * base_sum / (double)(g < pre ? g : pre);
             if (recording) {
                 memcpy(buf + fill * nc, fr, nc * sizeof(double));
                 if (++fill == N) {
@@ -459,8 +466,15 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
                 }
             }
             if (pre) {
+                if (base_trig)
+                    base_sum += fr[0] - (g >= pre ? hist[hist_pos * nc] : 0.0);
                 memcpy(hist + hist_pos * nc, fr, nc * sizeof(double));
                 hist_pos = (hist_pos + 1) % pre;
+                if (base_trig && hist_pos == 0) {
+                    base_sum = 0.0;
+                    for (size_t i = 0; i < pre; i++)
+                        base_sum += hist[i * nc];
+                }
             }
         }
     }

@@ -197,6 +197,49 @@ FBS_TEST(impact_baseline_removes_sensor_offsets)
             worst[1]);
     CHECK(worst[0] > 1e-2);
     CHECK(worst[1] < 1e-6);
+    /* a force offset above the trigger level (0.1 V = 44 N, level 0.05 of a
+     * 300 N range): only a trigger measured from the pre-trigger mean finds
+     * the hits, and the estimate is again the offset-free one */
+    const char *pbig = acq_path("base_big.h5");
+    double *fb = impact_frames(&sys, 0, hits, 3, 0.002, n, sens_x, 0, NULL);
+    for (size_t k = 0; k < n; k++)
+        fb[k * 3] += 0.1;
+    REQUIRE_OK(ctx, acq_write_rec(ctx, pbig, FBS_REC_HDF5_FLOAT64, fs, 3, fb, n));
+    free(fb);
+    for (int baseline = 0; baseline < 2; baseline++) {
+        fbs_impact_options o;
+        fbs_impact_options_default(&o);
+        o.record_length = 3.0;
+        o.baseline = baseline;
+        fbs_impact *imp = NULL;
+        REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+        fbs_recording *r = NULL;
+        REQUIRE_OK(ctx, fbs_recording_open(ctx, pbig, NULL, &r));
+        fbs_status st = fbs_impact_add(ctx, imp, r, t, NULL);
+        fbs_recording_close(r);
+        size_t n_acc = 0;
+        for (size_t i = 0; st == FBS_OK && i < fbs_impact_n_hits(imp); i++) {
+            const fbs_hit *h = fbs_impact_hit(imp, i);
+            n_acc += h->status == FBS_HIT_ACCEPTED;
+            if (baseline) {
+                CHECK_NEAR(h->time, hits[i].t, 0.002);
+                CHECK_NEAR(h->peak, hits[i].amp, 0.01 * hits[i].amp);
+            }
+        }
+        if (!baseline) {
+            CHECK(st != FBS_OK || n_acc != 3); /* the raw force never falls below the re-arm level */
+        } else {
+            REQUIRE_OK(ctx, st);
+            CHECK_INT_EQ(fbs_impact_n_hits(imp), 3);
+            CHECK_INT_EQ(n_acc, 3);
+            fbs_frfset *set = NULL;
+            REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+            double complex h11 = fbs_frfset_line_const(set, 40)[0], tr = sim_frf(&sys, 0, 0, fbs_frfset_freq_const(set)[40]);
+            CHECK_REL(h11, tr, 1e-6);
+            fbs_frfset_destroy(set);
+        }
+        fbs_impact_destroy(imp);
+    }
     /* baseline removal needs a pre-trigger */
     fbs_impact_options o;
     fbs_impact_options_default(&o);

@@ -35,8 +35,9 @@ typedef struct fbs_impact_options {
     double weak_fraction;  /* peak below this fraction of the median peak of the file: too weak; default 0.2 */
     double min_force;      /* N; peak below it: too weak; default 0 */
     int baseline;          /* nonzero: each channel's mean over the pre-trigger is subtracted from its record
-                              (sensor offsets, slow drift) before peak, pulses and spectra; needs pretrigger > 0;
-                              clipping is judged on the raw samples. Default 0 */
+                              (sensor offsets, slow drift) before peak, pulses and spectra, and the trigger
+                              compares the force less its running mean over the preceding pre-trigger length;
+                              needs pretrigger > 0; clipping is judged on the raw samples. Default 0 */
 } fbs_impact_options;
 
 /* Fills the defaults above. The force range is the channel's full scale

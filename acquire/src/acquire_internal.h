@@ -42,7 +42,13 @@ typedef struct {
     size_t block, ld, pos; /* ld: channel stride of the planar layout */
     int planar;       /* si channel-major: channel c at si + c * ld; for a float32 recording
                        * sif instead (raw values: channel c in SI is sif[c*ld + t] * map->to_si[c]) */
+    /* overload watch, per used channel (channels with a known full scale) */
+    size_t *n_clip;     /* samples with |raw| >= FBS__CLIP_LEVEL of full scale */
+    size_t *first_clip; /* frame of the first of them */
 } fbs__reader;
+
+/* Fraction of full scale at which a sample counts as clipped in shaker tests. */
+#define FBS__CLIP_LEVEL 0.99
 
 fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, const fbs__chanmap *map);
 void fbs__reader_free(fbs__reader *rd);
@@ -52,6 +58,9 @@ void fbs__reader_free(fbs__reader *rd);
  * NaN/Inf in a used channel fails with FBS_ERR_FORMAT naming the file,
  * frame (sample) and channel. Reports progress on ctx. */
 fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, size_t *got);
+/* Appends a line per used channel that clipped in the readers rd[0..n-1]
+ * (one file read by several readers) to b and logs it as a warning. */
+void fbs__reader_report_clipping(fbs_ctx *ctx, const fbs__reader *rd, size_t n, fbs__buf *b);
 
 /* Multiplies row i of every line of set by (j 2 pi f)^(target - order[i]). */
 void fbs__convert_rows(fbs_frfset *set, const int *order, int target);

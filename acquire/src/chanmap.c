@@ -149,7 +149,9 @@ fbs_status fbs__reader_init(fbs_ctx *ctx, fbs__reader *rd, fbs_recording *rec, c
     } else {
         st = fbs__calloc(ctx, nr, sizeof(double), &rd->raw);
     }
-    if (st || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si))) {
+    if (st || (st = fbs__calloc(ctx, ns, sizeof(double), &rd->si)) ||
+        (st = fbs__calloc(ctx, map->n_ch, sizeof *rd->n_clip, &rd->n_clip)) ||
+        (st = fbs__calloc(ctx, map->n_ch, sizeof *rd->first_clip, &rd->first_clip))) {
         fbs__reader_free(rd);
         return st;
     }
@@ -162,8 +164,37 @@ void fbs__reader_free(fbs__reader *rd)
     free(rd->rawf);
     free(rd->sif);
     free(rd->si);
+    free(rd->n_clip);
+    free(rd->first_clip);
     rd->raw = rd->si = NULL;
     rd->rawf = rd->sif = NULL;
+    rd->n_clip = rd->first_clip = NULL;
+}
+
+void fbs__reader_report_clipping(fbs_ctx *ctx, const fbs__reader *rd, size_t n, fbs__buf *b)
+{
+    if (n == 0 || !rd[0].map || !rd[0].n_clip)
+        return;
+    const fbs__chanmap *m = rd[0].map;
+    double fs = fbs_recording_sample_rate(rd[0].rec);
+    for (size_t c = 0; c < m->n_ch; c++) {
+        size_t count = 0, first = SIZE_MAX;
+        for (size_t r = 0; r < n; r++)
+            if (rd[r].n_clip && rd[r].n_clip[c]) {
+                count += rd[r].n_clip[c];
+                first = rd[r].first_clip[c] < first ? rd[r].first_clip[c] : first;
+            }
+        if (!count)
+            continue;
+        const char *path = fbs_recording_path(rd[0].rec);
+        fbs__buf_printf(b, "%s%s: channel %zu (%s): %zu samples at %g %% of full scale or more, the first at %.6f s",
+                        b->data ? "\n" : "", path, m->src[c] + 1, m->names[c], count, 100.0 * FBS__CLIP_LEVEL,
+                        (double)first / fs);
+        fbs_ctx_log(ctx,
+                    "warning: %s: channel %zu (%s) clipped: %zu samples at %g %% of full scale or more, the first at "
+                    "t = %.3f s; the FRFs that use it are biased (lower the gain or the excitation)",
+                    path, m->src[c] + 1, m->names[c], count, 100.0 * FBS__CLIP_LEVEL, (double)first / fs);
+    }
 }
 
 /* Block kernels: vectorised at any -O. */
@@ -176,19 +207,25 @@ void fbs__reader_free(fbs__reader *rd)
 #endif
 
 /* out[t*so] = in[t*nf] * f for t < n; returns the sum of v - v over the
- * inputs: 0 when all are finite, NaN otherwise. */
+ * inputs: 0 when all are finite, NaN otherwise; *amax = max |in|. */
 READER_KERNEL
-static double scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n)
+static double scale_f(double *restrict out, size_t so, const float *restrict in, size_t nf, double f, size_t n,
+                      double *amax)
 {
     double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
     size_t t = 0;
     for (; t + 4 <= n; t += 4) {
         double v0 = (double)in[t * nf], v1 = (double)in[(t + 1) * nf], v2 = (double)in[(t + 2) * nf],
                v3 = (double)in[(t + 3) * nf];
         b0 += v0 - v0;
+        m0 = fabs(v0) > m0 ? fabs(v0) : m0;
         b1 += v1 - v1;
+        m1 = fabs(v1) > m1 ? fabs(v1) : m1;
         b2 += v2 - v2;
+        m2 = fabs(v2) > m2 ? fabs(v2) : m2;
         b3 += v3 - v3;
+        m3 = fabs(v3) > m3 ? fabs(v3) : m3;
         out[t * so] = v0 * f;
         out[(t + 1) * so] = v1 * f;
         out[(t + 2) * so] = v2 * f;
@@ -197,23 +234,33 @@ static double scale_f(double *restrict out, size_t so, const float *restrict in,
     for (; t < n; t++) {
         double v = (double)in[t * nf];
         b0 += v - v;
+        m0 = fabs(v) > m0 ? fabs(v) : m0;
         out[t * so] = v * f;
     }
+    m0 = m0 > m1 ? m0 : m1;
+    m2 = m2 > m3 ? m2 : m3;
+    *amax = (double)(m0 > m2 ? m0 : m2);
     return (b0 + b1) + (b2 + b3);
 }
 
-/* out[t] = in[t*nf] for t < n; returns the sum of v - v (0 when finite). */
+/* out[t] = in[t*nf] for t < n; returns the sum of v - v (0 when finite);
+ * *amax = max |in|. */
 READER_KERNEL
-static float gather_f(float *restrict out, const float *restrict in, size_t nf, size_t n)
+static float gather_f(float *restrict out, const float *restrict in, size_t nf, size_t n, double *amax)
 {
     float b0 = 0.0f, b1 = 0.0f, b2 = 0.0f, b3 = 0.0f;
+    float m0 = 0.0f, m1 = 0.0f, m2 = 0.0f, m3 = 0.0f;
     size_t t = 0;
     for (; t + 4 <= n; t += 4) {
         float v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf], v3 = in[(t + 3) * nf];
         b0 += v0 - v0;
+        m0 = fabsf(v0) > m0 ? fabsf(v0) : m0;
         b1 += v1 - v1;
+        m1 = fabsf(v1) > m1 ? fabsf(v1) : m1;
         b2 += v2 - v2;
+        m2 = fabsf(v2) > m2 ? fabsf(v2) : m2;
         b3 += v3 - v3;
+        m3 = fabsf(v3) > m3 ? fabsf(v3) : m3;
         out[t] = v0;
         out[t + 1] = v1;
         out[t + 2] = v2;
@@ -222,23 +269,33 @@ static float gather_f(float *restrict out, const float *restrict in, size_t nf, 
     for (; t < n; t++) {
         float v = in[t * nf];
         b0 += v - v;
+        m0 = fabsf(v) > m0 ? fabsf(v) : m0;
         out[t] = v;
     }
+    m0 = m0 > m1 ? m0 : m1;
+    m2 = m2 > m3 ? m2 : m3;
+    *amax = (double)(m0 > m2 ? m0 : m2);
     return (b0 + b1) + (b2 + b3);
 }
 
 READER_KERNEL
-static double scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n)
+static double scale_d(double *restrict out, size_t so, const double *restrict in, size_t nf, double f, size_t n,
+                      double *amax)
 {
     double b0 = 0.0, b1 = 0.0, b2 = 0.0, b3 = 0.0; /* four chains: no latency-bound sum */
+    double m0 = 0.0, m1 = 0.0, m2 = 0.0, m3 = 0.0;
     size_t t = 0;
     for (; t + 4 <= n; t += 4) {
         double v0 = in[t * nf], v1 = in[(t + 1) * nf], v2 = in[(t + 2) * nf],
                v3 = in[(t + 3) * nf];
         b0 += v0 - v0;
+        m0 = fabs(v0) > m0 ? fabs(v0) : m0;
         b1 += v1 - v1;
+        m1 = fabs(v1) > m1 ? fabs(v1) : m1;
         b2 += v2 - v2;
+        m2 = fabs(v2) > m2 ? fabs(v2) : m2;
         b3 += v3 - v3;
+        m3 = fabs(v3) > m3 ? fabs(v3) : m3;
         out[t * so] = v0 * f;
         out[(t + 1) * so] = v1 * f;
         out[(t + 2) * so] = v2 * f;
@@ -247,8 +304,12 @@ static double scale_d(double *restrict out, size_t so, const double *restrict in
     for (; t < n; t++) {
         double v = in[t * nf];
         b0 += v - v;
+        m0 = fabs(v) > m0 ? fabs(v) : m0;
         out[t * so] = v * f;
     }
+    m0 = m0 > m1 ? m0 : m1;
+    m2 = m2 > m3 ? m2 : m3;
+    *amax = (double)(m0 > m2 ? m0 : m2);
     return (b0 + b1) + (b2 + b3);
 }
 
@@ -268,13 +329,20 @@ fbs_status fbs__reader_next(fbs_ctx *ctx, fbs__reader *rd, const char *what, siz
     for (size_t t0 = 0; t0 < n; t0 += tile) {
         size_t tn = n - t0 < tile ? n - t0 : tile;
         for (size_t c = 0; c < nc; c++) {
-            double *out = rd->si + c * sc + t0 * so;
+            double *out = rd->si + c * sc + t0 * so, amax = 0.0;
             if (rd->rawf && rd->planar)
-                bad += gather_f(rd->sif + c * rd->ld + t0, rd->rawf + t0 * nf + src[c], nf, tn);
+                bad += gather_f(rd->sif + c * rd->ld + t0, rd->rawf + t0 * nf + src[c], nf, tn, &amax);
             else if (rd->rawf)
-                bad += scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn);
+                bad += scale_f(out, so, rd->rawf + t0 * nf + src[c], nf, f[c], tn, &amax);
             else
-                bad += scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn);
+                bad += scale_d(out, so, rd->raw + t0 * nf + src[c], nf, f[c], tn, &amax);
+            double thr = FBS__CLIP_LEVEL * m->raw_full[c]; /* NaN (no full scale): never */
+            if (amax >= thr) /* rare: count this tile's clipped samples */
+                for (size_t t = 0; t < tn; t++) {
+                    double v = rd->rawf ? rd->rawf[(t0 + t) * nf + src[c]] : rd->raw[(t0 + t) * nf + src[c]];
+                    if (fabs(v) >= thr && rd->n_clip[c]++ == 0)
+                        rd->first_clip[c] = rd->pos + t0 + t;
+                }
         }
     }
     /* a non-finite value in a used channel: find the first, in frame order */

@@ -57,7 +57,8 @@ static fbs_status push_block(fbs_ctx *ctx, fbs_welch *w, const fbs__reader *rd, 
 /* Streams one recording through w. With several threads the next block
  * is read (a task, with a context of its own) while the team works on the
  * current one; the estimator takes the team's idle threads for its tasks. */
-static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, const fbs__chanmap *m)
+static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, const fbs__chanmap *m,
+                              fbs__buf *clipped)
 {
     const char *path = fbs_recording_path(rec);
     fbs__reader rd[2];
@@ -118,6 +119,8 @@ static fbs_status stream_file(fbs_ctx *ctx, fbs_welch *w, fbs_recording *rec, co
     else if (st_read)
         st = fbs_ctx_fail(ctx, st_read, "%s", fbs_ctx_message(rctx));
 done:
+    if (!st)
+        fbs__reader_report_clipping(ctx, rd, rd[1].n_clip ? 2 : 1, clipped);
     fbs_ctx_destroy(rctx);
     fbs__reader_free(&rd[0]);
     fbs__reader_free(&rd[1]);
@@ -135,6 +138,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     fbs_welch *w = NULL;
     fbs_frfset *set = NULL;
     fbs_welch_options o = *opts;
+    fbs__buf clipped = {0};
     fbs_status st = fbs__chanmap_build(ctx, tabs[0], recs[0], NULL, &first);
     if (st)
         return st;
@@ -166,7 +170,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
             (f > 0 && (st = fbs_welch_restart(ctx, w))) || (st = fbs_recording_rewind(ctx, recs[f])))
             goto done;
         size_t seg0 = fbs_welch_n_segments(w), skip0 = fbs_welch_n_skipped(w);
-        if ((st = stream_file(ctx, w, recs[f], &m)))
+        if ((st = stream_file(ctx, w, recs[f], &m, &clipped)))
             goto done;
         if (fbs_welch_n_segments(w) == seg0) {
             st = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
@@ -190,6 +194,12 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
         st = fbs_frfset_set_output(ctx, set, i, first.labels[first.n_in + i]);
     if (st || (st = add_meta(ctx, set, &o, fbs_welch_n_segments(w), fbs_welch_n_skipped(w), recs, tabs, n)))
         goto done;
+    if (clipped.failed) {
+        st = fbs_ctx_fail(ctx, FBS_ERR_NOMEM, "out of memory");
+        goto done;
+    }
+    if ((st = fbs_frfset_set_meta(ctx, set, "overload", clipped.data ? clipped.data : "none")))
+        goto done;
     int target = first.order[first.n_in];
     fbs__convert_rows(set, first.order + first.n_in, target);
     fbs_frfset_set_quantity(set, fbs__quantity_of_order(target));
@@ -197,6 +207,7 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     *out = set;
     set = NULL;
 done:
+    fbs__buf_free(&clipped);
     fbs_frfset_destroy(set);
     fbs_welch_destroy(w);
     fbs__chanmap_free(&m);

@@ -97,4 +97,42 @@ EOF
 "$FBS" frf --channels channels.csv --random --nperseg 1024 --estimator H2 shaker.wav -o out.h5 --name x \
     2> err.txt && { echo "H2 with 2 references and 3 responses should fail"; exit 1; }
 grep -q "H2 with 2 references needs as many responses" err.txt
+
+# clipping: 16-bit PCM (full scale known) with one accelerometer driven into
+# the rails; the warning names the channel and counts its clipped samples,
+# with one and with two threads, and the store keeps it as provenance
+"$FBS_PYTHON" - <<'EOF'
+import numpy as np
+from scipy.io import wavfile
+rng = np.random.default_rng(3)
+fs, n = 2048, 2048 * 30
+f = 0.2 * rng.standard_normal(n)
+a = 0.3 * rng.standard_normal(n) + f
+a[n // 2:n // 2 + 4000] *= 4.0
+q = np.stack([f, a], axis=1)
+pcm = np.clip(np.round(q * 32767), -32768, 32767).astype(np.int16)
+wavfile.write("clip.wav", fs, pcm)
+hot = np.abs(pcm[:, 1].astype(float)) >= 0.99 * 32768
+count, first = int(np.sum(hot)), int(np.argmax(hot))
+assert count > 0 and np.sum(np.abs(pcm[:, 0].astype(float)) >= 0.99 * 32768) == 0
+open("clip_expected.txt", "w").write("%d %.3f\n" % (count, first / fs))
+with open("clip.csv", "w") as fp:
+    fp.write("channel,name,role,dof,sensitivity,unit,full_scale_v\n1,shaker,force,a:z,10,N,5\n"
+             "2,acc hot,response,b:z,100,m/s^2,5\n")
+EOF
+read count first < clip_expected.txt
+for t in 1 2; do
+    "$FBS" frf --channels clip.csv --random --nperseg 1024 clip.wav -o clip.h5 --name rig --threads "$t" \
+        > /dev/null 2> clip.err
+    cat clip.err
+    grep -q "warning: .*clip.wav: channel 2 (acc hot) clipped: $count samples at 99 % of full scale or more, the first at t = $first s" clip.err
+done
+"$FBS_PYTHON" -c "
+import h5py
+p = h5py.File('clip.h5')['substructures/rig/provenance'].attrs['overload']
+p = p.decode() if isinstance(p, bytes) else p
+assert 'channel 2 (acc hot): $count samples' in p, p
+"
+"$FBS" frf --channels channels.csv --random --nperseg 1024 shaker.wav -o out.h5 --name quiet 2> quiet.err > /dev/null
+if grep -q clipped quiet.err; then echo "unexpected clipping warning"; cat quiet.err; exit 1; fi
 echo ok

@@ -48,8 +48,9 @@ int fbs_cmd_couple(int argc, char **argv)
             name = optarg;
             break;
         case 't':
-            if (!fbs_cli_parse_size(optarg, &threads) || threads == 0)
-                return fbs_cli_usage("couple", "--threads must be a whole number >= 1, not '%s'", optarg);
+            if (!fbs_cli_parse_size(optarg, &threads) || threads == 0 || threads > FBS_MAX_THREADS)
+                return fbs_cli_usage("couple", "--threads must be a whole number 1 .. %d, not '%s'", FBS_MAX_THREADS,
+                                     optarg);
             break;
         case 'F':
             if (!fbs_cli_parse_format(optarg, &format) || format == FBS_FORMAT_CSV)

@@ -349,8 +349,9 @@ int fbs_cmd_frf(int argc, char **argv)
                 return fbs_cli_usage(cmd, "--format must be table, csv or json, not '%s'", optarg);
             break;
         case O_THREADS:
-            if (!fbs_cli_parse_size(optarg, &threads) || threads == 0)
-                return fbs_cli_usage(cmd, "--threads must be a positive whole number, not '%s'", optarg);
+            if (!fbs_cli_parse_size(optarg, &threads) || threads == 0 || threads > FBS_MAX_THREADS)
+                return fbs_cli_usage(cmd, "--threads must be a whole number 1 .. %d, not '%s'", FBS_MAX_THREADS,
+                                     optarg);
             break;
         default:
             return fbs_cli_usage(cmd, "unknown option");

@@ -123,7 +123,7 @@ void fbs_ctx_prefix(fbs_ctx *ctx, const char *fmt, ...)
 void fbs_ctx_set_threads(fbs_ctx *ctx, size_t n_threads)
 {
     if (ctx)
-        ctx->n_threads = n_threads;
+        ctx->n_threads = n_threads < FBS_MAX_THREADS ? n_threads : FBS_MAX_THREADS;
 }
 
 size_t fbs_ctx_threads(const fbs_ctx *ctx)

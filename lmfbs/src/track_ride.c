@@ -286,6 +286,13 @@ fbs_status fbs_ride_create(fbs_ctx *ctx, const fbs_track *track, const fbs_conta
     size_t nmax = 0;
     for (size_t i = 0; i < n_speeds; i++) {
         double dur = (Xend - X0) / speeds[i];
+        if (!(dur >= o.tau)) {
+            s = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
+                             "ride: at %g km/h the %g m of track are crossed in %.3g s, less than the %g s running "
+                             "r.m.s. window; lower the speed or use a longer track",
+                             3.6 * speeds[i], Xend - X0, dur, o.tau);
+            goto fail;
+        }
         if (dur * o.fs > 1e9) {
             s = fbs_ctx_fail(ctx, FBS_ERR_RANGE, "ride: %g s at %g Hz is too many samples", dur, o.fs);
             goto fail;

@@ -38,6 +38,7 @@ expect2 "span" --system "$S" --track "$T/short.csv" --speeds 5
 expect2 "line 4, column 1" --system "$S" --track "$T/back.csv" --speeds 5
 expect2 "line 3, column 2" --system "$S" --track "$T/nan.csv" --speeds 5
 expect2 "speed > 0" --system "$S" --track rough --speeds 5,0
+expect2 "less than the 1 s running r.m.s. window" --system "$S" --track rough --speeds 5,1000000
 # bytes of a Latin-1 file quoted in the message are escaped, valid UTF-8 kept
 printf 'distance,elevation\n0,0\n1,\303\251t\351\n9,0\n' > "$T/latin1.csv"
 expect2 "t\\\\xE9' is not a finite number" --system "$S" --track "$T/latin1.csv" --speeds 5

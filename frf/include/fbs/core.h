@@ -86,8 +86,12 @@ FBS_API fbs_status fbs_ctx_vfail(fbs_ctx *ctx, fbs_status status, const char *fm
 /* Prepends "prefix: " to the current message (e.g. a file name). */
 FBS_API void fbs_ctx_prefix(fbs_ctx *ctx, const char *fmt, ...) FBS_PRINTF(2, 3);
 
+/* Largest thread count a context accepts. */
+#define FBS_MAX_THREADS 256
+
 /* Number of threads for per-line parallel kernels; 0 (default) lets OpenMP
- * decide. Results never depend on this number. */
+ * decide; counts above FBS_MAX_THREADS are taken as FBS_MAX_THREADS.
+ * Results never depend on this number. */
 FBS_API void fbs_ctx_set_threads(fbs_ctx *ctx, size_t n_threads);
 FBS_API size_t fbs_ctx_threads(const fbs_ctx *ctx);
 

@@ -330,7 +330,7 @@ fbs_status fbs_simulate_impact(fbs_ctx *ctx, const fbs_system *sys, const char *
     for (size_t h = 0; h < n_hits; h++)
         for (int p = 0; p < 2; p++) {
             double t0 = hits[h].time + (p ? hits[h].second_delay : 0.0), a = p ? hits[h].second_peak : hits[h].peak;
-            if (p && hits[h].second_delay <= 0)
+            if ((p && hits[h].second_delay <= 0) || !(t0 < o->duration))
                 continue;
             size_t first = (size_t)ceil(t0 * fs);
             for (size_t t = first; t < n; t++) {

@@ -288,8 +288,53 @@ static void conclusion(const project *p, const char *outdir, FILE *f, bool html)
     free_exposures(e, n);
 }
 
+/* Calls fn for every data-quality warning of the steps (the lines of
+ * their logs that hold "warning:"), in step order; returns the count. */
+static size_t each_warning(const project *p, const char *outdir,
+                           void (*fn)(void *user, const step *s, const char *text), void *user)
+{
+    size_t n = 0;
+    for (size_t o = 0; o < p->n_steps; o++) {
+        const step *s = &p->steps[p->order[o]];
+        char log[PATH_MAX];
+        snprintf(log, sizeof log, "%s/steps/%s.log", outdir, s->name);
+        char *text = run_slurp(log, NULL);
+        for (char *line = text, *next; line && *line; line = next) {
+            next = strchr(line, '\n');
+            if (next)
+                *next++ = '\0';
+            const char *w = strstr(line, "warning:");
+            if (!w)
+                continue;
+            w += strlen("warning:");
+            fn(user, s, w + (*w == ' '));
+            n++;
+        }
+        free(text);
+    }
+    return n;
+}
+
+static void html_text(FILE *f, const char *s);
+
+static void warning_html(void *user, const step *s, const char *text)
+{
+    FILE *f = user;
+    fprintf(f, "<li><b>");
+    html_text(f, s->name);
+    fprintf(f, "</b>: ");
+    html_text(f, text);
+    fprintf(f, "</li>\n");
+}
+
+static void warning_text(void *user, const step *s, const char *text)
+{
+    fprintf((FILE *)user, "  warning (%s): %s\n", s->name, text);
+}
+
 void report_print_summary(const project *p, const char *outdir, FILE *f)
 {
+    each_warning(p, outdir, warning_text, f);
     char *buf = NULL;
     size_t len = 0;
     FILE *m = open_memstream(&buf, &len);
@@ -496,6 +541,7 @@ bool report_write_html(const project *p, const char *outdir, const char *results
                "table{border-collapse:collapse;margin:.5em 0 1em}td,th{border:1px solid #bbb;padding:.2em .6em;"
                "text-align:right}th{background:#eee}td:first-child{text-align:left}\n"
                ".verdict{font-size:1.1em;background:#fff4e0;border-left:4px solid #e08000;padding:.5em 1em}\n"
+               ".warnings li{color:#8a2000}\n"
                "figure{margin:1em 0}figure img{max-width:100%%;border:1px solid #ddd}figcaption{font-style:italic}\n"
                "pre{background:#f6f6f6;padding:.5em;overflow-x:auto;font-size:.85em}\n"
                "</style></head><body>\n<h1>");
@@ -510,6 +556,16 @@ bool report_write_html(const project *p, const char *outdir, const char *results
     html_text(f, p->path);
     fprintf(f, ".</p>\n<h2 id=\"conclusion\">Conclusion</h2>\n");
     conclusion(p, outdir, f, true);
+    char *wbuf = NULL;
+    size_t wlen = 0;
+    FILE *wm = open_memstream(&wbuf, &wlen);
+    if (wm) {
+        size_t n_warn = each_warning(p, outdir, warning_html, wm);
+        fclose(wm);
+        if (n_warn)
+            fprintf(f, "<h2 id=\"warnings\">Data quality warnings</h2>\n<ul class=\"warnings\">\n%s</ul>\n", wbuf);
+    }
+    free(wbuf);
     fprintf(f, "<h2 id=\"exposure\">Operator vibration exposure (ISO 2631-1, W<sub>k</sub>, seat)</h2>\n");
     exposure_tables(p, outdir, f);
     fprintf(f, "<h2 id=\"figures\">Figures</h2>\n");

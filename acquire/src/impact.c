@@ -266,11 +266,13 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
             /* leakage: the amplitude of the response left in the last 5 % of
              * the windowed record (its r.m.s. times sqrt 2, less the sensor
              * noise that the pre-trigger shows, windowed alike), relative to
-             * the peak */
+             * the peak; both measured from the pre-trigger mean (an offset
+             * that was there before the hit is no undecayed response) */
+            const double mu = imp->pre ? pre_mean(rec, nc, c, imp->pre) : 0.0;
             size_t t_end = N - (N / 20 > 0 ? N / 20 : 1), n_end = N - t_end;
             double pk = 0.0, e2 = 0.0, w2 = 0.0;
             for (size_t t = 0; t < N; t++) {
-                double a = fabs(imp->fft_in[t]);
+                double a = fabs((rec[t * nc + c] - mu) * w[t]);
                 pk = a > pk ? a : pk;
                 if (t >= t_end) {
                     e2 += a * a;
@@ -279,15 +281,14 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
             }
             double noise2 = 0.0;
             if (imp->pre >= 2) {
-                double mu = pre_mean(rec, nc, c, imp->pre);
                 for (size_t t = 0; t < imp->pre; t++)
                     noise2 += (rec[t * nc + c] - mu) * (rec[t * nc + c] - mu);
                 noise2 /= (double)(imp->pre - 1);
             }
             /* counted only when the end stands out of the noise (r.m.s.
-             * above twice the noise's): variance estimates of short
-             * pre-triggers scatter */
-            double sig2 = e2 > 4.0 * noise2 * w2 ? (e2 - noise2 * w2) / (double)n_end : 0.0;
+             * above three times the noise's): variance estimates of short
+             * pre-triggers scatter, and a record has many channels */
+            double sig2 = e2 > 9.0 * noise2 * w2 ? (e2 - noise2 * w2) / (double)n_end : 0.0;
             double ratio = pk > 0.0 && sig2 > 0.0 ? sqrt(2.0 * sig2) / pk : 0.0;
             if (ratio > h->pub.tail || h->pub.tail_channel == 0) {
                 h->pub.tail = ratio;

@@ -76,6 +76,10 @@ for s in steps:
         if f">{v:.4f}<" not in html_text:
             bad.append(f"{s}: a_w {v:.4f} not shown")
 
+# the shipped recordings are clean: the report raises no data-quality warning
+if 'id="warnings"' in open(f"{t}/out/report.html", encoding="utf-8").read():
+    bad.append("the demo report lists data-quality warnings")
+
 # 2. the verdict names the configuration with the highest mean a_w, and the
 #    percentage is right
 titles = {"bare": "bare tractor", "rear": "tractor + rear linkage + RMM", "front": "tractor + front linkage + FMM"}

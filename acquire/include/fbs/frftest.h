@@ -65,7 +65,7 @@ typedef struct fbs_hit {
     const char *reason;    /* "" when accepted, else e.g. "double hit: second pulse at +0.031 s, 42 % of peak" */
     double tail;           /* leakage check: amplitude of the windowed response over the last 5 % of the record
                               (r.m.s. x sqrt 2, less the sensor noise seen in the pre-trigger; 0 when the
-                              end's r.m.s. is below twice the noise's) relative to that channel's peak; the
+                              end's r.m.s. is below three times the noise's) relative to that channel's peak; the
                               worst response channel (0 .. 1) */
     size_t tail_channel;   /* that channel, 1-based in the recording (0: no response channel) */
 } fbs_hit;

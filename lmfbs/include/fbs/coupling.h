@@ -31,6 +31,10 @@
 extern "C" {
 #endif
 
+/* Interface condition numbers (of the inverse applied) above this are
+ * logged as a warning on the context: digits are being lost. */
+#define FBS_COUPLING_COND_WARN 1e8
+
 typedef struct fbs_coupling fbs_coupling;
 
 /* Which interface matrices a pair or ground row enters. */

@@ -182,6 +182,9 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         } else {
             printf(", \"gff_condition_median\": %.6g, \"gff_condition_max\": %.6g, \"input_coherence_max\": %.6g",
                    cmed, cmax, icmax);
+            const char *ov = fbs_frfset_meta(s, "overload");
+            printf(", \"overload\": ");
+            fbs_cli_json_string(stdout, ov ? ov : "none");
         }
         printf(", \"resonances\": [");
         for (size_t i = 0; i < npk; i++)
@@ -224,8 +227,9 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
            nf ? fbs_frfset_freq_const(s)[0] : 0.0, nf ? fbs_frfset_freq_const(s)[nf - 1] : 0.0);
     printf("  %-26s%s\n", impact ? "averages (hits per input)" : "averages (segments)", avg ? avg : "");
     if (!impact) {
-        const char *sk = fbs_frfset_meta(s, "skipped_segments");
+        const char *sk = fbs_frfset_meta(s, "skipped_segments"), *ov = fbs_frfset_meta(s, "overload");
         printf("  %-26s%s\n", "settling segments skipped", sk ? sk : "0");
+        printf("  %-26s%s\n", "clipped channels", ov && strcmp(ov, "none") != 0 ? "yes (see the warnings)" : "none");
         if (ni > 1) {
             printf("  %-26smedian %.4g, max %.4g\n", "G_ff condition", cmed, cmax);
             printf("  %-26s%.4f (largest between two references)\n", "input-input coherence", icmax);

@@ -133,6 +133,8 @@ p = h5py.File('clip.h5')['substructures/rig/provenance'].attrs['overload']
 p = p.decode() if isinstance(p, bytes) else p
 assert 'channel 2 (acc hot): $count samples' in p, p
 "
+"$FBS" frf --channels clip.csv --random --nperseg 1024 clip.wav -o clip.h5 --name rig --format json 2> /dev/null |
+    "$FBS_PYTHON" -c "import json, sys; assert 'channel 2 (acc hot): $count samples' in json.load(sys.stdin)['overload']"
 "$FBS" frf --channels channels.csv --random --nperseg 1024 shaker.wav -o out.h5 --name quiet 2> quiet.err > /dev/null
 if grep -q clipped quiet.err; then echo "unexpected clipping warning"; cat quiet.err; exit 1; fi
 echo ok

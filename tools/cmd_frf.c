@@ -179,6 +179,8 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
                 printf("}");
             }
             printf("]");
+            const char *roll = fbs_frfset_meta(s, "force_rolloff_hz"), *end = fbs_frfset_meta(s, "record_end_max");
+            printf(", \"force_rolloff_hz\": %s, \"record_end_max\": %s", roll ? roll : "null", end ? end : "null");
         } else {
             printf(", \"gff_condition_median\": %.6g, \"gff_condition_max\": %.6g, \"input_coherence_max\": %.6g",
                    cmed, cmax, icmax);
@@ -226,6 +228,11 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
     printf("  %-26s%zu outputs x %zu inputs, %zu lines, %g .. %g Hz\n", "FRFs", no, ni, nf,
            nf ? fbs_frfset_freq_const(s)[0] : 0.0, nf ? fbs_frfset_freq_const(s)[nf - 1] : 0.0);
     printf("  %-26s%s\n", impact ? "averages (hits per input)" : "averages (segments)", avg ? avg : "");
+    if (impact) {
+        const char *roll = fbs_frfset_meta(s, "force_rolloff_hz"), *end = fbs_frfset_meta(s, "record_end_max");
+        printf("  %-26s%s Hz (lowest over the accepted hits)\n", "force spectrum -20 dB at", roll ? roll : "?");
+        printf("  %-26s%.2f %% of the peak (largest)\n", "response at record end", end ? 100.0 * strtod(end, NULL) : 0.0);
+    }
     if (!impact) {
         const char *sk = fbs_frfset_meta(s, "skipped_segments"), *ov = fbs_frfset_meta(s, "overload");
         printf("  %-26s%s\n", "settling segments skipped", sk ? sk : "0");

@@ -316,6 +316,11 @@ static bool parse_measured(project *p, step *s, yaml_node_t *m)
         arg_text(s, dataset);
     }
     yaml_node_t *opt = ymap_get(&p->doc, m, "options");
+    if (p->have_lines && !(opt && ymap_get(&p->doc, opt, "fmax"))) {
+        /* the band the project analyses (the estimate's own lines up to it) */
+        arg_text(s, "--fmax");
+        arg_textf(s, "%.17g", p->fmax);
+    }
     if (opt) {
         if (!ymap_check_keys(&p->doc, opt, "'options'", NULL))
             return doc_failed(p);

@@ -297,6 +297,13 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
         }
         fftw_execute(imp->plan);
         memcpy(h->z + c * nl, imp->fft_out, nl * sizeof(double complex));
+        if (c == 0) { /* excitation band: the force spectrum's -20 dB point */
+            const double ref = nl > 1 ? cabs(imp->fft_out[1]) : 0.0;
+            size_t k = 1;
+            while (k < nl && cabs(imp->fft_out[k]) >= 0.1 * ref)
+                k++;
+            h->pub.force_rolloff = k < nl ? (double)k * imp->fs / (double)N : 0.5 * imp->fs;
+        }
     }
     return FBS_OK;
 }
@@ -703,6 +710,28 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimato
         snprintf(b, sizeof b, "%.4g", n_acc ? imp->hits[worst].pub.tail : 0.0);
         if ((st = fbs_frfset_set_meta(ctx, set, "record_end_max", b)))
             goto done;
+        /* the band the hammer excites against the band analysed */
+        size_t soft = 0, n_soft = 0;
+        const double f_hi = (double)(k0 + n_k - 1) * df;
+        for (size_t i = 0; i < imp->n_hits; i++) {
+            const fbs_hit *hp = &imp->hits[i].pub;
+            if (hp->status != FBS_HIT_ACCEPTED)
+                continue;
+            if (n_soft == 0 || hp->force_rolloff < imp->hits[soft].pub.force_rolloff)
+                soft = i;
+            n_soft++;
+        }
+        snprintf(b, sizeof b, "%.6g", n_soft ? imp->hits[soft].pub.force_rolloff : 0.0);
+        if ((st = fbs_frfset_set_meta(ctx, set, "force_rolloff_hz", b)))
+            goto done;
+        if (n_soft && imp->hits[soft].pub.force_rolloff < f_hi) {
+            const fbs_hit *hp = &imp->hits[soft].pub;
+            fbs_ctx_log(ctx,
+                        "warning: the force spectrum of hit %zu of %s falls 20 dB below its low-frequency level at "
+                        "%.4g Hz, inside the band analysed (up to %.4g Hz): the FRFs above it rest on little "
+                        "excitation; use a harder hammer tip or a lower upper frequency",
+                        hp->number, hp->file, hp->force_rolloff, f_hi);
+        }
         if (n_leak) {
             const fbs_hit *hp = &imp->hits[worst].pub;
             fbs_ctx_log(ctx,

@@ -306,6 +306,71 @@ FBS_TEST(impact_record_end_shows_leakage)
     fbs_ctx_destroy(ctx);
 }
 
+/* Excitation band: the -20 dB point of the force spectrum of a half-sine
+ * pulse of duration T is where |cos(pi f T) / (1 - (2 f T)^2)| = 0.1
+ * (f T = 1.3053); a hit's force_rolloff is the first line past it. A
+ * band analysed beyond it is warned about. */
+static void warn_capture(void *user, const char *msg)
+{
+    if (strstr(msg, "warning:") && strstr(msg, "force spectrum"))
+        snprintf(user, 512, "%s", msg);
+}
+
+FBS_TEST(impact_force_rolloff_of_half_sine)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    const double fs = 2048, T = 0.02, sens_x = 10.0;
+    sim_system sys = sim_two_dof(fs, 30.0, 0.03, 80.0, 0.02);
+    hit_spec hits[2] = {{0.5, 200, 0, 0}, {4.5, 150, 0, 0}};
+    size_t n = (size_t)(8.0 * fs);
+    fbs_channel_table *t = table2(ctx, "roll.csv", sens_x, "");
+    REQUIRE(t);
+    double *fr = impact_frames(&sys, 0, hits, 2, T, n, sens_x, 0, NULL);
+    const char *p = acq_path("roll.h5");
+    REQUIRE_OK(ctx, acq_write_rec(ctx, p, FBS_REC_HDF5_FLOAT64, fs, 3, fr, n));
+    free(fr);
+    /* the analytic crossing, by bisection */
+    double lo = 1.0, hi = 1.5;
+    for (int it = 0; it < 60; it++) {
+        double x = 0.5 * (lo + hi), r = fabs(cos(M_PI * x) / (1 - 4 * x * x));
+        if (r >= 0.1)
+            lo = x;
+        else
+            hi = x;
+    }
+    const double f20 = lo / T, df = 1.0 / 3.0;
+    fbs_impact_options o;
+    fbs_impact_options_default(&o);
+    o.record_length = 3.0;
+    o.force_window = 0.1;
+    fbs_impact *imp = NULL;
+    REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+    fbs_recording *r = NULL;
+    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
+    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
+    fbs_recording_close(r);
+    REQUIRE(fbs_impact_n_hits(imp) == 2);
+    for (size_t i = 0; i < 2; i++) {
+        double got = fbs_impact_hit(imp, i)->force_rolloff;
+        fprintf(stderr, "hit %zu: force -20 dB at %.3f Hz, analytic %.3f Hz\n", i + 1, got, f20);
+        CHECK(got >= f20 - 0.5 * df && got <= f20 + 1.5 * df);
+    }
+    char warn[512] = "";
+    fbs_ctx_set_log(ctx, warn_capture, warn);
+    fbs_frfset *set = NULL;
+    REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 50.0, &set)); /* inside the band: quiet */
+    CHECK_STR_EQ(warn, "");
+    CHECK_NEAR(strtod(fbs_frfset_meta(set, "force_rolloff_hz"), NULL), fbs_impact_hit(imp, 0)->force_rolloff, 1e-3);
+    fbs_frfset_destroy(set);
+    REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 200.0, &set)); /* beyond it: warned */
+    CHECK(strstr(warn, "falls 20 dB below its low-frequency level") != NULL);
+    fbs_frfset_destroy(set);
+    fbs_impact_destroy(imp);
+    fbs_channel_table_destroy(t);
+    fbs_ctx_destroy(ctx);
+}
+
 FBS_TEST(impact_screening_reasons)
 {
     fbs_ctx *ctx;

@@ -68,6 +68,8 @@ typedef struct fbs_hit {
                               end's r.m.s. is below three times the noise's) relative to that channel's peak; the
                               worst response channel (0 .. 1) */
     size_t tail_channel;   /* that channel, 1-based in the recording (0: no response channel) */
+    double force_rolloff;  /* Hz: the lowest line where the windowed force's autospectrum is 20 dB below its
+                              level at the first line (the hammer tip's usable band); fs/2 when it never is */
 } fbs_hit;
 
 /* Windowed responses that keep more than this fraction of their peak at the

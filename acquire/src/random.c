@@ -200,6 +200,21 @@ fbs_status fbs_random_estimate(fbs_ctx *ctx, const fbs_welch_options *opts, fbs_
     }
     if ((st = fbs_frfset_set_meta(ctx, set, "overload", clipped.data ? clipped.data : "none")))
         goto done;
+    const double *incoh = first.n_in > 1 ? fbs_frfset_diagnostic(set, "input_coherence") : NULL;
+    const double *cond = fbs_frfset_diagnostic(set, "gff_condition");
+    size_t n_bad = 0, worst = 0;
+    for (size_t k = 0; incoh && k < n_k; k++) {
+        if (!(incoh[k] > FBS_INPUT_COHERENCE_WARN))
+            continue;
+        if (n_bad++ == 0 || incoh[k] > incoh[worst])
+            worst = k;
+    }
+    if (n_bad)
+        fbs_ctx_log(ctx,
+                    "warning: the references are nearly correlated at %zu of %zu lines (coherence between two "
+                    "references up to %.6f at %g Hz, G_ff condition number %.3g there): the MIMO H1 there is "
+                    "unreliable; drive the shakers with independent signals",
+                    n_bad, n_k, incoh[worst], fbs_frfset_freq_const(set)[worst], cond ? cond[worst] : NAN);
     int target = first.order[first.n_in];
     fbs__convert_rows(set, first.order + first.n_in, target);
     fbs_frfset_set_quantity(set, fbs__quantity_of_order(target));

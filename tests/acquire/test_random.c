@@ -114,6 +114,68 @@ FBS_TEST(random_two_shakers_match_truth)
     fbs_ctx_destroy(ctx);
 }
 
+/* Two shakers driven by nearly the same signal: G_ff is close to singular
+ * and the estimate warns; independent shakers (above) do not. */
+static void corr_capture(void *user, const char *msg)
+{
+    if (strstr(msg, "warning:") && strstr(msg, "nearly correlated"))
+        snprintf(user, 512, "%s", msg);
+}
+
+FBS_TEST(random_correlated_references_warn)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    sim_system sys = sim_two_dof(FS, 40.0, 0.03, 110.0, 0.03);
+    const char *tp = acq_path("corr.csv");
+    REQUIRE(acq_write_text(tp, "channel,name,role,dof,sensitivity,unit,full_scale_v\n"
+                               "1,shaker A,force,a:z,2.25,N,\n2,shaker B,force,b:z,2.25,N,\n"
+                               "3,acc a,response,a:z,100,g,\n4,acc b,response,b:-z,100,g,\n"
+                               "5,tacho,ignore,,,,\n") == 0);
+    fbs_channel_table *t = NULL;
+    REQUIRE_OK(ctx, fbs_channel_table_load(ctx, tp, &t));
+    sim_rng rng = {5, 0, 0};
+    size_t n = 24 * NPER;
+    fbs_welch_options o;
+    fbs_welch_options_default(&o);
+    o.nperseg = NPER;
+    o.noverlap = NPER / 2;
+    for (int corr = 0; corr < 2; corr++) {
+        double *fr = shaker_frames(&sys, &rng, n);
+        for (size_t k = 0; k < n; k++) { /* random forces: independent, or B following A up to 0.1 % */
+            fr[k * 5] = 0.05 * sim_normal(&rng);
+            fr[k * 5 + 1] = corr ? fr[k * 5] * (1.0 + 1e-3 * sim_normal(&rng)) : 0.05 * sim_normal(&rng);
+        }
+        const char *path = acq_path(corr ? "corr.h5" : "indep.h5");
+        REQUIRE_OK(ctx, acq_write_rec(ctx, path, FBS_REC_HDF5_FLOAT64, FS, 5, fr, n));
+        free(fr);
+        fbs_recording *rec = NULL;
+        REQUIRE_OK(ctx, fbs_recording_open(ctx, path, NULL, &rec));
+        char warn[512] = "";
+        fbs_ctx_set_log(ctx, corr_capture, warn);
+        const fbs_channel_table *tabs[1] = {t};
+        fbs_frfset *set = NULL;
+        REQUIRE_OK(ctx, fbs_random_estimate(ctx, &o, FBS_EST_H1, 0, 400, &rec, tabs, 1, &set));
+        const double *incoh = fbs_frfset_diagnostic(set, "input_coherence");
+        double cmax = 0;
+        for (size_t k = 0; k < fbs_frfset_n_freq(set); k++)
+            cmax = fmax(cmax, incoh[k]);
+        fprintf(stderr, "%s shakers: coherence between the references up to %.6f\n",
+                corr ? "correlated" : "independent", cmax);
+        if (corr) {
+            CHECK(cmax > FBS_INPUT_COHERENCE_WARN);
+            CHECK(strstr(warn, "the references are nearly correlated at ") != NULL);
+        } else {
+            CHECK(cmax < FBS_INPUT_COHERENCE_WARN);
+            CHECK_STR_EQ(warn, "");
+        }
+        fbs_frfset_destroy(set);
+        fbs_recording_close(rec);
+    }
+    fbs_channel_table_destroy(t);
+    fbs_ctx_destroy(ctx);
+}
+
 /* The same float32 samples in float WAVs (read as float, converted once)
  * and in float64 HDF5 files (read as double) give bit-identical FRFs and
  * coherences, with the channels of the table in another order than the

@@ -72,6 +72,10 @@ typedef struct fbs_hit {
                               level at the first line (the hammer tip's usable band); fs/2 when it never is */
 } fbs_hit;
 
+/* Shaker tests with several references warn when the ordinary coherence
+ * between two references exceeds this at some line (nearly correlated). */
+#define FBS_INPUT_COHERENCE_WARN 0.99
+
 /* Windowed responses that keep more than this fraction of their peak at the
  * record end leak: fbs frf warns (lengthen the record or add an
  * exponential window). */

@@ -198,7 +198,8 @@ void fbs__reader_report_clipping(fbs_ctx *ctx, const fbs__reader *rd, size_t n, 
 }
 
 /* Block kernels: vectorised at any -O. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(FBS_PORTABLE_KERNELS)
 #define READER_KERNEL __attribute__((optimize("O3"), target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #elif defined(__GNUC__) && !defined(__clang__)
 #define READER_KERNEL __attribute__((optimize("O3")))

@@ -410,7 +410,7 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
     const double level = imp->o.trigger_level * range, rearm = (imp->o.trigger_level - imp->o.hysteresis) * range;
     int armed = 0, recording = 0;
     size_t fill = 0, hist_pos = 0, g = 0, number = 0;
-    double peak_seen = 0.0;
+    double peak_seen = 0.0, opposite_seen = 0.0;
     /* with baseline removal the trigger sees the force less its mean over
      * the pre-trigger before each sample (a running sum over the history
      * ring, summed afresh each time the ring wraps) */
@@ -428,6 +428,7 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
             const double *fr = rd.si + t * nc;
             double s = dir * fr[0];
             peak_seen = s > peak_seen ? s : peak_seen;
+            opposite_seen = -s > opposite_seen ? -s : opposite_seen;
             if (base_trig && g > 0)
                 s -= dir * base_sum / (double)(g < pre ? g : pre);
             if (recording) {
@@ -494,11 +495,20 @@ fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, con
             cur->pub.peak = dir * buf[t * nc] > cur->pub.peak ? dir * buf[t * nc] : cur->pub.peak;
     }
     if (imp->n_hits == first_hit) {
+        char hint[400] = "";
+        if (opposite_seen >= level && range > 0.0) {
+            const char *colon = strchr(m.labels[0], ':');
+            snprintf(hint, sizeof hint,
+                     "; the pulses go the other way (%s%.4g N): the hammer's sign is reversed, use --slope %s or "
+                     "sign its DoF in the channel table (%.*s:-%s)",
+                     dir > 0 ? "down to -" : "up to ", opposite_seen, dir > 0 ? "falling" : "rising",
+                     colon ? (int)(colon - m.labels[0]) : 0, m.labels[0], colon ? colon + 1 : m.labels[0]);
+        }
         st = fbs_ctx_fail(ctx, FBS_ERR_RANGE,
                           "%s: the force channel %zu (%s, %s) never triggers: its largest %s value is %.4g N, the "
-                          "trigger level %.4g N (%.3g of the range %.4g N)",
+                          "trigger level %.4g N (%.3g of the range %.4g N)%s",
                           path, m.src[0] + 1, m.names[0], m.labels[0], dir > 0 ? "positive" : "negative", peak_seen,
-                          level, imp->o.trigger_level, range);
+                          level, imp->o.trigger_level, range, hint);
         goto done;
     }
     /* too weak relative to the median peak of this file's otherwise good hits */

@@ -203,7 +203,8 @@ size_t fbs_spectra_n_lines(const fbs_spectra *s) { return s ? s->n_lines : 0; }
 size_t fbs_spectra_n_averages(const fbs_spectra *s) { return s ? s->n_avg : 0; }
 
 /* The accumulation streams over lines; let GCC vectorise it at any -O. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(FBS_PORTABLE_KERNELS)
 __attribute__((optimize("O3"), target_clones("avx2", "default")))
 #elif defined(__GNUC__) && !defined(__clang__)
 __attribute__((optimize("O3")))

@@ -178,7 +178,8 @@ fail:
  * Interleaved complex over lines: x += zc conj(zj) for one or two
  * partners j, a += (re^2, im^2) of zc. No contraction into FMA: vector and
  * scalar code give the same sums, whatever the grouping. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(FBS_PORTABLE_KERNELS)
 #define WELCH_KERNEL __attribute__((optimize("O3", "fp-contract=off"), target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #elif defined(__GNUC__) && !defined(__clang__)
 #define WELCH_KERNEL __attribute__((optimize("O3", "fp-contract=off")))

@@ -23,6 +23,7 @@ wavfile.write("nan.wav", fs, nan)
 wavfile.write("three.wav", fs, np.concatenate([v, v[:, :1]], axis=1))
 wavfile.write("quiet.wav", fs, (v * 1e-3).astype(np.float32))
 wavfile.write("empty.wav", fs, v[:0])
+wavfile.write("reversed.wav", fs, (v * np.array([-1.0, 1.0])).astype(np.float32))
 raw = open("good.wav", "rb").read()
 open("truncated.wav", "wb").write(raw[: len(raw) - 5000])
 open("notaudio.wav", "w").write("hello\n")
@@ -64,6 +65,7 @@ expect too_short "too short" --channels ok.csv --random --nperseg 100000 good.wa
 expect no_line "no frequency line in 1e+308" --channels ok.csv --random --nperseg 512 --fmin 1e308 good.wav
 expect threads "--threads must be a whole number 1 .. 256, not '100000'" --channels ok.csv --random --threads 100000 good.wav
 expect empty_recording "empty.wav: the recording holds no samples" --channels ok.csv $I empty.wav
+expect reversed_hammer "the pulses go the other way (down to -.*use --slope falling or sign its DoF in the channel table (p:-z)" --channels ok.csv $I reversed.wav
 
 # an existing store is left as it was when a run fails
 "$FBS" frf --channels ok.csv $I good.wav -o keep.h5 --name first > /dev/null || { echo "FAIL: good run"; fail=1; }

@@ -173,8 +173,8 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
                 fbs_cli_json_string(stdout, h->file);
                 printf(", \"hit\": %zu, \"time_s\": %.6f, \"force_dof\": ", h->number, h->time);
                 fbs_cli_json_string(stdout, h->force_dof);
-                printf(", \"peak_N\": %.6g, \"record_end\": %.4g, \"status\": \"%s\", \"reason\": ", h->peak, h->tail,
-                       fbs_hit_status_name(h->status));
+                printf(", \"peak_N\": %.6g, \"record_end\": %.4g, \"deviation\": %.4g, \"status\": \"%s\", \"reason\": ",
+                       h->peak, h->tail, h->deviation, fbs_hit_status_name(h->status));
                 fbs_cli_json_string(stdout, h->reason);
                 printf("}");
             }
@@ -197,11 +197,11 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
     }
     if (fmt == FBS_FORMAT_CSV) {
         if (impact) {
-            printf("hit,file,time_s,force_dof,peak_N,record_end,status,reason\n");
+            printf("hit,file,time_s,force_dof,peak_N,record_end,deviation,status,reason\n");
             for (size_t i = 0; i < n_hits; i++) {
                 const fbs_hit *h = fbs_impact_hit(imp, i);
-                printf("%zu,\"%s\",%.6f,%s,%.6g,%.4g,%s,\"%s\"\n", h->number, h->file, h->time, h->force_dof, h->peak,
-                       h->tail, fbs_hit_status_name(h->status), h->reason);
+                printf("%zu,\"%s\",%.6f,%s,%.6g,%.4g,%.4g,%s,\"%s\"\n", h->number, h->file, h->time, h->force_dof,
+                       h->peak, h->tail, h->deviation, fbs_hit_status_name(h->status), h->reason);
             }
         } else {
             printf("quantity,value\naverages,%s\ngff_condition_median,%.6g\ngff_condition_max,%.6g\n"
@@ -210,13 +210,14 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
         return;
     }
     if (impact) {
-        printf("hits\n  %-4s %-28s %10s  %-12s %10s %9s  %s\n", "#", "file", "time [s]", "force DoF", "peak [N]",
-               "end [%]", "status");
+        printf("hits\n  %-4s %-28s %10s  %-12s %10s %9s %9s  %s\n", "#", "file", "time [s]", "force DoF",
+               "peak [N]", "end [%]", "dev [%]", "status");
         for (size_t i = 0; i < n_hits; i++) {
             const fbs_hit *h = fbs_impact_hit(imp, i);
             const char *base = strrchr(h->file, '/');
-            printf("  %-4zu %-28.28s %10.4f  %-12s %10.4g %9.2f  %s\n", h->number, base ? base + 1 : h->file, h->time,
-                   h->force_dof, h->peak, 100.0 * h->tail, h->status == FBS_HIT_ACCEPTED ? "accepted" : h->reason);
+            printf("  %-4zu %-28.28s %10.4f  %-12s %10.4g %9.2f %9.2f  %s\n", h->number, base ? base + 1 : h->file,
+                   h->time, h->force_dof, h->peak, 100.0 * h->tail, 100.0 * h->deviation,
+                   h->status == FBS_HIT_ACCEPTED ? "accepted" : h->reason);
         }
         printf("  %zu hits: %zu accepted", n_hits, n_acc);
         for (int r = 1; r < 5; r++)

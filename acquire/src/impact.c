@@ -590,11 +590,11 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "impact_hits_csv: NULL argument");
     *out = NULL;
     fbs__buf b = {0};
-    fbs__buf_printf(&b, "hit,file,time_s,force_dof,peak_N,record_end,status,reason");
+    fbs__buf_printf(&b, "hit,file,time_s,force_dof,peak_N,record_end,deviation,status,reason");
     for (size_t i = 0; i < imp->n_hits; i++) {
         const fbs_hit *h = &imp->hits[i].pub;
-        fbs__buf_printf(&b, "\n%zu,\"%s\",%.6f,%s,%.6g,%.4g,%s,\"%s\"", h->number, h->file, h->time, h->force_dof,
-                        h->peak, h->tail, fbs_hit_status_name(h->status), h->reason);
+        fbs__buf_printf(&b, "\n%zu,\"%s\",%.6f,%s,%.6g,%.4g,%.4g,%s,\"%s\"", h->number, h->file, h->time,
+                        h->force_dof, h->peak, h->tail, h->deviation, fbs_hit_status_name(h->status), h->reason);
     }
     if (b.failed) {
         fbs__buf_free(&b);
@@ -604,7 +604,7 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
     return FBS_OK;
 }
 
-fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimator est, double fmin, double fmax,
+fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est, double fmin, double fmax,
                                fbs_frfset **out)
 {
     if (!imp || !out)
@@ -621,14 +621,16 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimato
     fbs_frfset *set = NULL;
     fbs_spectra *sp = NULL;
     double complex *h = NULL;
-    double *coh = NULL, *dst_coh;
+    double *coh = NULL, *dst_coh, *ratios = NULL, *devs = NULL;
     char *csv = NULL;
     fbs__buf avg = {0};
     size_t nh;
     if (!fbs__mul(n_k, no, &nh))
         return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "sizes overflow");
     if ((st = fbs_frfset_create(ctx, n_k, no, ni, &set)) || (st = fbs_frfset_alloc_coherence(ctx, set, &dst_coh)) ||
-        (st = fbs__calloc(ctx, nh, sizeof *h, &h)) || (st = fbs__calloc(ctx, nh, sizeof *coh, &coh)))
+        (st = fbs__calloc(ctx, nh, sizeof *h, &h)) || (st = fbs__calloc(ctx, nh, sizeof *coh, &coh)) ||
+        (st = fbs__calloc(ctx, nh, sizeof *ratios, &ratios)) ||
+        (st = fbs__calloc(ctx, imp->n_hits ? imp->n_hits : 1, sizeof *devs, &devs)))
         goto done;
     for (size_t j = 0; j < ni; j++) {
         size_t used = 0, rejected = 0;
@@ -657,6 +659,84 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimato
         eo.coherence = coh;
         if ((st = fbs_spectra_estimate(ctx, sp, est, k0, n_k, &eo)))
             goto done;
+        /* consistency of each hit with the others of its column: against the
+         * per-line median of the hits' own FRFs (robust to one stray hit),
+         * or the estimate when the column has fewer than three hits */
+        size_t n_col = 0, n_dev = 0, cells = n_k * no;
+        for (size_t i = 0; i < imp->n_hits; i++)
+            n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
+        double complex *hh = NULL, *ref = h;
+        double *col = NULL;
+        if (n_col >= 3) {
+            size_t nhh;
+            if (!fbs__mul(cells, n_col, &nhh)) {
+                st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "sizes overflow");
+                goto done;
+            }
+            if ((st = fbs__calloc(ctx, nhh, sizeof *hh, &hh)) || (st = fbs__calloc(ctx, 2 * n_col, sizeof *col, &col)) ||
+                (st = fbs__calloc(ctx, cells, sizeof *ref, &ref))) {
+                free(hh);
+                free(col);
+                goto done;
+            }
+            size_t q = 0;
+            for (size_t i = 0; i < imp->n_hits; i++) {
+                const hit_t *ht = &imp->hits[i];
+                if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
+                    continue;
+                for (size_t k = 0; k < n_k; k++)
+                    for (size_t o = 0; o < no; o++) {
+                        double complex fk = ht->z[k0 + k];
+                        hh[q * cells + k * no + o] = cabs(fk) > 0.0 ? ht->z[(1 + o) * imp->nl + k0 + k] / fk : 0.0;
+                    }
+                q++;
+            }
+            for (size_t c = 0; c < cells; c++) {
+                for (size_t q2 = 0; q2 < n_col; q2++) {
+                    col[q2] = creal(hh[q2 * cells + c]);
+                    col[n_col + q2] = cimag(hh[q2 * cells + c]);
+                }
+                qsort(col, n_col, sizeof *col, cmp_double);
+                qsort(col + n_col, n_col, sizeof *col, cmp_double);
+                double re = n_col % 2 ? col[n_col / 2] : 0.5 * (col[n_col / 2 - 1] + col[n_col / 2]);
+                double im = n_col % 2 ? col[n_col + n_col / 2]
+                                      : 0.5 * (col[n_col + n_col / 2 - 1] + col[n_col + n_col / 2]);
+                ref[c] = CMPLX(re, im);
+            }
+        }
+        for (size_t i = 0; i < imp->n_hits; i++) {
+            hit_t *ht = &imp->hits[i];
+            if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
+                continue;
+            size_t n_r = 0;
+            for (size_t k = 0; k < n_k; k++) {
+                double complex fk = ht->z[k0 + k];
+                for (size_t o = 0; o < no; o++) {
+                    double complex rk = ref[k * no + o];
+                    if (cabs(rk) > 0.0 && cabs(fk) > 0.0)
+                        ratios[n_r++] = cabs(ht->z[(1 + o) * imp->nl + k0 + k] / fk - rk) / cabs(rk);
+                }
+            }
+            qsort(ratios, n_r, sizeof *ratios, cmp_double);
+            ht->pub.deviation = n_r ? ratios[n_r / 2] : 0.0;
+            devs[n_dev++] = ht->pub.deviation;
+        }
+        free(hh);
+        free(col);
+        if (ref != h)
+            free(ref);
+        qsort(devs, n_dev, sizeof *devs, cmp_double);
+        double med = n_dev ? devs[n_dev / 2] : 0.0;
+        for (size_t i = 0; n_dev >= 3 && i < imp->n_hits; i++) {
+            const fbs_hit *hp = &imp->hits[i].pub;
+            if (imp->hits[i].column == j && hp->status == FBS_HIT_ACCEPTED && hp->deviation > FBS_IMPACT_DEVIATION_WARN &&
+                hp->deviation > 3.0 * med)
+                fbs_ctx_log(ctx,
+                            "warning: hit %zu of %s (input %s) differs from the other hits of its column: median "
+                            "|H_hit - H| / |H| %.0f %% against %.1f %% typical; a hit at another point or in another "
+                            "direction? (it is averaged; drop it by splitting the recording)",
+                            hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med);
+        }
         for (size_t k = 0; k < n_k; k++)
             for (size_t i = 0; i < no; i++) {
                 fbs_frfset_line(set, k)[i + j * no] = h[k * no + i];
@@ -779,6 +859,8 @@ done:
     free(csv);
     free(h);
     free(coh);
+    free(ratios);
+    free(devs);
     fbs_spectra_destroy(sp);
     fbs_frfset_destroy(set);
     return st;

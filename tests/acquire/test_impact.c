@@ -371,6 +371,64 @@ FBS_TEST(impact_force_rolloff_of_half_sine)
     fbs_ctx_destroy(ctx);
 }
 
+/* Consistency: four hits meant for p1, the third landing on p2. The third
+ * deviates from its column's estimate by far more than the others and is
+ * warned about by number. */
+static void dev_capture(void *user, const char *msg)
+{
+    if (strstr(msg, "warning:") && strstr(msg, "differs from the other hits"))
+        snprintf(user, 512, "%s", msg);
+}
+
+FBS_TEST(impact_inconsistent_hit_is_flagged)
+{
+    fbs_ctx *ctx;
+    REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
+    const double fs = 2048, sens_x = 10.0;
+    sim_system sys = sim_two_dof(fs, 30.0, 0.03, 80.0, 0.02);
+    hit_spec good[3] = {{0.5, 200, 0, 0}, {4.5, 150, 0, 0}, {12.5, 180, 0, 0}}, stray[1] = {{8.5, 220, 0, 0}};
+    size_t n = (size_t)(16.0 * fs);
+    fbs_channel_table *t = table2(ctx, "dev.csv", sens_x, "");
+    REQUIRE(t);
+    double *fa = impact_frames(&sys, 0, good, 3, 0.002, n, sens_x, 0, NULL);
+    double *fb = impact_frames(&sys, 1, stray, 1, 0.002, n, sens_x, 0, NULL);
+    for (size_t k = 0; k < 3 * n; k++)
+        fa[k] += fb[k];
+    const char *p = acq_path("dev.h5");
+    REQUIRE_OK(ctx, acq_write_rec(ctx, p, FBS_REC_HDF5_FLOAT64, fs, 3, fa, n));
+    free(fa);
+    free(fb);
+    fbs_impact_options o;
+    fbs_impact_options_default(&o);
+    o.record_length = 3.0;
+    fbs_impact *imp = NULL;
+    REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+    fbs_recording *r = NULL;
+    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
+    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
+    fbs_recording_close(r);
+    REQUIRE(fbs_impact_n_hits(imp) == 4);
+    char warn[512] = "";
+    fbs_ctx_set_log(ctx, dev_capture, warn);
+    fbs_frfset *set = NULL;
+    REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+    for (size_t i = 0; i < 4; i++) {
+        const fbs_hit *h = fbs_impact_hit(imp, i);
+        fprintf(stderr, "hit %zu: deviation %.4f\n", h->number, h->deviation);
+        CHECK_INT_EQ(h->status, FBS_HIT_ACCEPTED);
+        if (h->number == 3)
+            CHECK(h->deviation > FBS_IMPACT_DEVIATION_WARN);
+        else
+            CHECK(h->deviation < 0.5 * fbs_impact_hit(imp, 2)->deviation);
+    }
+    CHECK(strstr(warn, "hit 3 of ") != NULL);
+    CHECK(strstr(fbs_frfset_meta(set, "hits"), "record_end,deviation,status") != NULL);
+    fbs_frfset_destroy(set);
+    fbs_impact_destroy(imp);
+    fbs_channel_table_destroy(t);
+    fbs_ctx_destroy(ctx);
+}
+
 FBS_TEST(impact_screening_reasons)
 {
     fbs_ctx *ctx;
@@ -433,7 +491,7 @@ FBS_TEST(impact_screening_reasons)
     CHECK(err / mx < 0.02);
     char *csv = NULL;
     REQUIRE_OK(ctx, fbs_impact_hits_csv(ctx, imp, &csv));
-    CHECK(strstr(csv, "hit,file,time_s,force_dof,peak_N,record_end,status,reason\n1,") == csv);
+    CHECK(strstr(csv, "hit,file,time_s,force_dof,peak_N,record_end,deviation,status,reason\n1,") == csv);
     CHECK(strstr(csv, ",double hit,") != NULL);
     free(csv);
     fbs_frfset_destroy(set);

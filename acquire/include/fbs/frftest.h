@@ -70,7 +70,15 @@ typedef struct fbs_hit {
     size_t tail_channel;   /* that channel, 1-based in the recording (0: no response channel) */
     double force_rolloff;  /* Hz: the lowest line where the windowed force's autospectrum is 20 dB below its
                               level at the first line (the hammer tip's usable band); fs/2 when it never is */
+    double deviation;      /* consistency: median over the lines analysed and the outputs of |H_hit - H| / |H|,
+                              H the per-line median of the FRFs of the column's accepted hits (its estimate
+                              when it has fewer than three); set by fbs_impact_estimate, 0 before */
 } fbs_hit;
+
+/* An accepted hit whose deviation exceeds this and three times the median
+ * deviation of its column (at least three hits) is warned about: hit at
+ * another point or in another direction? */
+#define FBS_IMPACT_DEVIATION_WARN 0.1
 
 /* Shaker tests with several references warn when the ordinary coherence
  * between two references exceeds this at some line (nearly correlated). */
@@ -108,12 +116,15 @@ FBS_API double fbs_impact_sample_rate(const fbs_impact *imp);
  * Nyquist; the 0 Hz line is never included). Quantity follows the first
  * response's unit (accelerance, mobility or receptance); other rows are
  * converted. Coherence and provenance (windows, exp_decay, trigger, the
- * hit table) are stored in the set. FBS_ERR_RANGE when a column has no
- * accepted hit. */
-FBS_API fbs_status fbs_impact_estimate(fbs_ctx *ctx, const fbs_impact *imp, fbs_estimator est, double fmin,
+ * hit table) are stored in the set. Each accepted hit's deviation from its
+ * column is updated for these lines; data-quality warnings (leakage,
+ * excitation band, inconsistent hits) go to the context log.
+ * FBS_ERR_RANGE when a column has no accepted hit. */
+FBS_API fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est, double fmin,
                                        double fmax, fbs_frfset **out);
 
-/* The hit table as CSV text (header hit,file,time_s,force_dof,peak_N,status,reason);
+/* The hit table as CSV text (header
+ * hit,file,time_s,force_dof,peak_N,record_end,deviation,status,reason);
  * caller frees. */
 FBS_API fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out);
 

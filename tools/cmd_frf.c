@@ -1,6 +1,7 @@
 /* fbs frf: FRFs of one substructure from recorded impact or shaker tests. */
 #include <getopt.h>
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -34,6 +35,7 @@ static const char *const help =
     "  --exp-end V            ... or give the window's value V at the end of the record\n"
     "  --no-exp-force         exponential window on the responses only\n"
     "  --baseline             subtract each channel's pre-trigger mean per hit (sensor offsets, drift)\n"
+    "  --exclude-hit FILE:N   leave hit N of recording FILE (path or file name) out of the averages\n"
     "  --double-hit F         second pulse above F of the peak: double hit (default 0.1)\n"
     "  --clip F               |sample| >= F of full scale: overload (default 0.99)\n"
     "  --weak F               peak below F of the file's median peak: too weak (default 0.2)\n"
@@ -55,7 +57,7 @@ static const char *const help =
 
 enum {
     O_CHANNELS = 256, O_IMPACT, O_RANDOM, O_ESTIMATOR, O_NAME, O_DATASET, O_TRIG, O_SLOPE, O_HYST, O_PRE, O_RECLEN,
-    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_BASELINE, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
+    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_BASELINE, O_EXCLUDE, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
     O_WINDOW, O_SKIP, O_DETREND, O_FMIN, O_FMAX, O_FORMAT, O_THREADS
 };
 
@@ -153,7 +155,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
     }
     for (size_t k = 0; incoh && k < nf; k++)
         icmax = incoh[k] > icmax ? incoh[k] : icmax;
-    size_t n_hits = impact ? fbs_impact_n_hits(imp) : 0, n_acc = 0, n_by[5] = {0};
+    size_t n_hits = impact ? fbs_impact_n_hits(imp) : 0, n_acc = 0, n_by[FBS_HIT_EXCLUDED + 1] = {0};
     for (size_t i = 0; i < n_hits; i++) {
         const fbs_hit *h = fbs_impact_hit(imp, i);
         n_by[h->status]++;
@@ -220,7 +222,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
                    h->status == FBS_HIT_ACCEPTED ? "accepted" : h->reason);
         }
         printf("  %zu hits: %zu accepted", n_hits, n_acc);
-        for (int r = 1; r < 5; r++)
+        for (int r = 1; r <= FBS_HIT_EXCLUDED; r++)
             if (n_by[r])
                 printf(", %zu %s", n_by[r], fbs_hit_status_name((fbs_hit_status)r));
         printf("\n");
@@ -271,7 +273,7 @@ int fbs_cmd_frf(int argc, char **argv)
         {"force-window", required_argument, NULL, O_FWIN}, {"force-taper", required_argument, NULL, O_FTAPER},
         {"exp-decay", required_argument, NULL, O_EXPDECAY}, {"exp-end", required_argument, NULL, O_EXPEND},
         {"no-exp-force", no_argument, NULL, O_NOEXPF},     {"double-hit", required_argument, NULL, O_DOUBLE},
-        {"baseline", no_argument, NULL, O_BASELINE},
+        {"baseline", no_argument, NULL, O_BASELINE},       {"exclude-hit", required_argument, NULL, O_EXCLUDE},
         {"clip", required_argument, NULL, O_CLIP},         {"weak", required_argument, NULL, O_WEAK},
         {"min-force", required_argument, NULL, O_MINF},    {"nperseg", required_argument, NULL, O_NPERSEG},
         {"overlap", required_argument, NULL, O_OVERLAP},   {"window", required_argument, NULL, O_WINDOW},
@@ -280,8 +282,8 @@ int fbs_cmd_frf(int argc, char **argv)
         {"format", required_argument, NULL, O_FORMAT},     {"threads", required_argument, NULL, O_THREADS},
         {"help", no_argument, NULL, 'h'},                  {NULL, 0, NULL, 0}};
     const char *cmd = "frf";
-    const char *tables[256];
-    size_t n_tables = 0;
+    const char *tables[256], *excluded[256];
+    size_t n_tables = 0, n_excluded = 0;
     int mode = 0; /* 1 impact, 2 random */
     const char *out_path = NULL, *name = NULL, *dataset = NULL, *est_name = "H1", *win_name = "hann";
     fbs_impact_options io;
@@ -337,6 +339,17 @@ int fbs_cmd_frf(int argc, char **argv)
         case O_EXPEND: NUM(exp_end, v > 0 && v <= 1, "a window value in (0, 1]"); break;
         case O_NOEXPF: io.exp_on_force = 0; break;
         case O_BASELINE: io.baseline = 1; break;
+        case O_EXCLUDE: {
+            const char *colon = strrchr(optarg, ':');
+            size_t num;
+            if (!colon || colon == optarg || !fbs_cli_parse_size(colon + 1, &num) || num == 0)
+                return fbs_cli_usage(cmd, "--exclude-hit needs FILE:N (a recording and its hit number), not '%s'",
+                                     optarg);
+            if (n_excluded == sizeof excluded / sizeof excluded[0])
+                return fbs_cli_usage(cmd, "too many --exclude-hit");
+            excluded[n_excluded++] = optarg;
+            break;
+        }
         case O_DOUBLE: NUM(io.double_hit, v > 0 && v < 1, "a fraction in (0, 1)"); break;
         case O_CLIP: NUM(io.clip_level, v > 0 && v <= 1, "a fraction in (0, 1]"); break;
         case O_WEAK: NUM(io.weak_fraction, v >= 0 && v < 1, "a fraction in [0, 1)"); break;
@@ -373,6 +386,8 @@ int fbs_cmd_frf(int argc, char **argv)
     size_t n_rec = (size_t)(argc - optind);
     if (!mode)
         return fbs_cli_usage(cmd, "give --impact or --random");
+    if (mode == 2 && n_excluded)
+        return fbs_cli_usage(cmd, "--exclude-hit applies to impact tests (--impact)");
     if (n_tables == 0)
         return fbs_cli_usage(cmd, "give --channels TABLE.csv");
     if (n_rec == 0)
@@ -450,6 +465,18 @@ int fbs_cmd_frf(int argc, char **argv)
             const char *arg = argv[optind + (int)i];
             const char *at = strrchr(arg, '@');
             if ((st = fbs_impact_add(ctx, imp, recs[i], tab_of[i], at ? at + 1 : NULL))) {
+                fbs_cli_ctx_done(ctx);
+                rc = fbs_cli_fail(cmd, ctx, st);
+                goto done;
+            }
+        }
+        for (size_t e = 0; e < n_excluded; e++) {
+            const char *colon = strrchr(excluded[e], ':');
+            char file[PATH_MAX];
+            size_t num = 0;
+            snprintf(file, sizeof file, "%.*s", (int)(colon - excluded[e]), excluded[e]);
+            fbs_cli_parse_size(colon + 1, &num);
+            if ((st = fbs_impact_exclude(ctx, imp, file, num))) {
                 fbs_cli_ctx_done(ctx);
                 rc = fbs_cli_fail(cmd, ctx, st);
                 goto done;

@@ -65,6 +65,7 @@ const char *fbs_hit_status_name(fbs_hit_status s)
     case FBS_HIT_OVERLOAD: return "overload";
     case FBS_HIT_WEAK: return "too weak";
     case FBS_HIT_INCOMPLETE: return "incomplete";
+    case FBS_HIT_EXCLUDED: return "excluded";
     }
     return "unknown";
 }
@@ -604,6 +605,29 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
     return FBS_OK;
 }
 
+fbs_status fbs_impact_exclude(fbs_ctx *ctx, fbs_impact *imp, const char *file, size_t number)
+{
+    if (!imp || !file)
+        return fbs_ctx_fail(ctx, FBS_ERR_ARG, "impact_exclude: NULL argument");
+    size_t n_file = 0;
+    for (size_t i = 0; i < imp->n_hits; i++) {
+        hit_t *ht = &imp->hits[i];
+        const char *base = strrchr(ht->pub.file, '/');
+        if (strcmp(ht->pub.file, file) != 0 && strcmp(base ? base + 1 : ht->pub.file, file) != 0)
+            continue;
+        n_file++;
+        if (ht->pub.number != number)
+            continue;
+        ht->pub.status = FBS_HIT_EXCLUDED;
+        snprintf(ht->reason, sizeof ht->reason, "excluded by the user");
+        return FBS_OK;
+    }
+    if (n_file == 0)
+        return fbs_ctx_fail(ctx, FBS_ERR_NOTFOUND, "exclude hit %s:%zu: no recording %s in this test", file, number,
+                            file);
+    return fbs_ctx_fail(ctx, FBS_ERR_NOTFOUND, "exclude hit %s:%zu: %s has hits 1 .. %zu", file, number, file, n_file);
+}
+
 fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est, double fmin, double fmax,
                                fbs_frfset **out)
 {
@@ -734,8 +758,9 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est,
                 fbs_ctx_log(ctx,
                             "warning: hit %zu of %s (input %s) differs from the other hits of its column: median "
                             "|H_hit - H| / |H| %.0f %% against %.1f %% typical; a hit at another point or in another "
-                            "direction? (it is averaged; drop it by splitting the recording)",
-                            hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med);
+                            "direction? (it is averaged; exclude it with --exclude-hit %s:%zu)",
+                            hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med,
+                            strrchr(hp->file, '/') ? strrchr(hp->file, '/') + 1 : hp->file, hp->number);
         }
         for (size_t k = 0; k < n_k; k++)
             for (size_t i = 0; i < no; i++) {

@@ -65,18 +65,19 @@ static fbs_channel_table *table2(fbs_ctx *ctx, const char *name, double sens_x, 
     return t;
 }
 
-/* Worst error of the estimated 2 x 2 accelerance relative to each column's
+/* Worst error of the estimated accelerance (every output and input) relative to each column's
  * peak, against the exact FRF. */
 static double worst_vs_truth(const sim_system *sys, const fbs_frfset *set)
 {
     double worst = 0;
-    for (size_t j = 0; j < 2; j++)
-        for (size_t i = 0; i < 2; i++) {
+    size_t no = fbs_frfset_n_out(set);
+    for (size_t j = 0; j < fbs_frfset_n_in(set); j++)
+        for (size_t i = 0; i < no; i++) {
             double mx = 0, err = 0;
             for (size_t k = 0; k < fbs_frfset_n_freq(set); k++) {
                 double complex tr = sim_frf(sys, i, j, fbs_frfset_freq_const(set)[k]);
                 mx = fmax(mx, cabs(tr));
-                err = fmax(err, cabs(fbs_frfset_line_const(set, k)[i + 2 * j] - tr));
+                err = fmax(err, cabs(fbs_frfset_line_const(set, k)[i + no * j] - tr));
             }
             worst = fmax(worst, err / mx);
         }
@@ -422,7 +423,23 @@ FBS_TEST(impact_inconsistent_hit_is_flagged)
             CHECK(h->deviation < 0.5 * fbs_impact_hit(imp, 2)->deviation);
     }
     CHECK(strstr(warn, "hit 3 of ") != NULL);
+    CHECK(strstr(warn, "--exclude-hit acq_dev.h5:3") != NULL);
     CHECK(strstr(fbs_frfset_meta(set, "hits"), "record_end,deviation,status") != NULL);
+    CHECK(worst_vs_truth(&sys, set) > 1e-2); /* the stray hit is in the average */
+    fbs_frfset_destroy(set);
+    /* excluded (by file name), the estimate is the exact FRF again */
+    CHECK_INT_EQ(fbs_impact_exclude(ctx, imp, "acq_dev.h5", 5), FBS_ERR_NOTFOUND);
+    CHECK(strstr(fbs_ctx_message(ctx), "acq_dev.h5 has hits 1 .. 4") != NULL);
+    CHECK_INT_EQ(fbs_impact_exclude(ctx, imp, "other.h5", 1), FBS_ERR_NOTFOUND);
+    REQUIRE_OK(ctx, fbs_impact_exclude(ctx, imp, "acq_dev.h5", 3));
+    CHECK_INT_EQ(fbs_impact_hit(imp, 2)->status, FBS_HIT_EXCLUDED);
+    CHECK_STR_EQ(fbs_impact_hit(imp, 2)->reason, "excluded by the user");
+    warn[0] = '\0';
+    REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+    fprintf(stderr, "excluded: worst %.3g\n", worst_vs_truth(&sys, set));
+    CHECK(worst_vs_truth(&sys, set) < 1e-6);
+    CHECK_STR_EQ(warn, "");
+    CHECK_STR_EQ(fbs_frfset_meta(set, "averages"), "p1:z=3");
     fbs_frfset_destroy(set);
     fbs_impact_destroy(imp);
     fbs_channel_table_destroy(t);

@@ -69,6 +69,17 @@ grep -q "overload on channel 1 (hammer)" summary.txt
 grep -q "8 hits: 6 accepted, 1 double hit, 1 overload" summary.txt
 grep -q "p1:z=3;p2:z=3" summary.txt
 grep -q "coherence at resonances" summary.txt
+# a hit left out by hand: one average less, listed as excluded; bad specs refused
+"$FBS" frf --channels channels.csv --impact --record-length 3 --trigger-level 0.01 --hysteresis 0.005 \
+    --fmax 266.7 --exclude-hit hits_a.wav:1 hits_a.wav hits_b.wav@p2:z -o out.h5 --name beam_ex > excluded.txt
+grep -q "8 hits: 5 accepted, 1 double hit, 1 overload, 1 excluded" excluded.txt
+grep -q "p1:z=2;p2:z=3" excluded.txt
+if "$FBS" frf --channels channels.csv --impact --exclude-hit hits_a.wav:9 hits_a.wav -o out.h5 --name x \
+    > /dev/null 2> ex.err; then echo "a missing hit must fail"; exit 1; fi
+grep -q "exclude hit hits_a.wav:9: hits_a.wav has hits 1 .. 4" ex.err
+if "$FBS" frf --channels channels.csv --impact --exclude-hit hits_a.wav hits_a.wav -o out.h5 --name x \
+    > /dev/null 2> ex.err; then echo "a spec without a number must fail"; exit 1; fi
+grep -q "exclude-hit needs FILE:N" ex.err
 # the 3 s records decay: no leakage warning; 0.3 s records do not
 "$FBS" frf --channels channels.csv --impact --record-length 3 --trigger-level 0.01 --hysteresis 0.005 \
     hits_a.wav -o leak.h5 --name beam > /dev/null 2> decayed.err

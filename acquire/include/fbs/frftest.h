@@ -51,7 +51,8 @@ typedef enum fbs_hit_status {
     FBS_HIT_DOUBLE = 1,     /* more than one force pulse in the record */
     FBS_HIT_OVERLOAD = 2,   /* a used channel reached clip_level of its full scale */
     FBS_HIT_WEAK = 3,       /* peak below min_force or weak_fraction of the median */
-    FBS_HIT_INCOMPLETE = 4  /* record cut by the start or end of the file */
+    FBS_HIT_INCOMPLETE = 4, /* record cut by the start or end of the file */
+    FBS_HIT_EXCLUDED = 5    /* excluded by the user (fbs_impact_exclude) */
 } fbs_hit_status;
 
 typedef struct fbs_hit {
@@ -104,6 +105,12 @@ FBS_API void fbs_impact_destroy(fbs_impact *imp);
  * first recording, NaN/Inf samples, a force channel that never triggers. */
 FBS_API fbs_status fbs_impact_add(fbs_ctx *ctx, fbs_impact *imp, fbs_recording *rec, const fbs_channel_table *tab,
                                   const char *force_dof);
+
+/* Excludes hit `number` (1-based, as in the hit table) of the recording
+ * `file` (its path as added, or its file name) from the averages: status
+ * FBS_HIT_EXCLUDED, whatever the screening said. FBS_ERR_NOTFOUND naming
+ * the file and the hits it has when there is no such hit. */
+FBS_API fbs_status fbs_impact_exclude(fbs_ctx *ctx, fbs_impact *imp, const char *file, size_t number);
 
 FBS_API size_t fbs_impact_n_hits(const fbs_impact *imp);
 FBS_API const fbs_hit *fbs_impact_hit(const fbs_impact *imp, size_t i);

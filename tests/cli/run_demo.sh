@@ -76,6 +76,19 @@ for s in steps:
         if f">{v:.4f}<" not in html_text:
             bad.append(f"{s}: a_w {v:.4f} not shown")
 
+# the measurement-quality table repeats each measured set's provenance
+rep = open(f"{t}/out/report.html", encoding="utf-8").read()
+with h5py.File(f"{t}/out/results.h5") as hq:
+    for sub in ("tractor", "tractor_rmm"):
+        pa = hq[f"substructures/{sub}/provenance"].attrs
+        val = lambda k: pa[k].decode() if isinstance(pa[k], bytes) else str(pa[k])
+        rows = val("hits").strip().split("\n")[1:]
+        acc = sum(1 for r in rows if ",accepted," in r)
+        want = (f"<tr><td>{sub}</td><td>impact</td><td>{val('averages')}</td><td>{acc} of {len(rows)}</td>"
+                f"<td>{val('force_rolloff_hz')}</td><td>{100 * float(val('record_end_max')):.2f}</td>")
+        if want not in rep:
+            bad.append(f"measurement quality row of {sub} missing: {want}")
+
 # the shipped recordings are clean: the report raises no data-quality warning
 if 'id="warnings"' in open(f"{t}/out/report.html", encoding="utf-8").read():
     bad.append("the demo report lists data-quality warnings")

@@ -36,6 +36,7 @@ static const char *const help =
     "  --no-exp-force         exponential window on the responses only\n"
     "  --baseline             subtract each channel's pre-trigger mean per hit (sensor offsets, drift)\n"
     "  --exclude-hit FILE:N   leave hit N of recording FILE (path or file name) out of the averages\n"
+    "  --reject-inconsistent  leave out hits far from the others of their force DoF (3 hits or more)\n"
     "  --double-hit F         second pulse above F of the peak: double hit (default 0.1)\n"
     "  --clip F               |sample| >= F of full scale: overload (default 0.99)\n"
     "  --weak F               peak below F of the file's median peak: too weak (default 0.2)\n"
@@ -57,7 +58,7 @@ static const char *const help =
 
 enum {
     O_CHANNELS = 256, O_IMPACT, O_RANDOM, O_ESTIMATOR, O_NAME, O_DATASET, O_TRIG, O_SLOPE, O_HYST, O_PRE, O_RECLEN,
-    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_BASELINE, O_EXCLUDE, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
+    O_FWIN, O_FTAPER, O_EXPDECAY, O_EXPEND, O_NOEXPF, O_BASELINE, O_EXCLUDE, O_REJECT_INC, O_DOUBLE, O_CLIP, O_WEAK, O_MINF, O_NPERSEG, O_OVERLAP,
     O_WINDOW, O_SKIP, O_DETREND, O_FMIN, O_FMAX, O_FORMAT, O_THREADS
 };
 
@@ -155,7 +156,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
     }
     for (size_t k = 0; incoh && k < nf; k++)
         icmax = incoh[k] > icmax ? incoh[k] : icmax;
-    size_t n_hits = impact ? fbs_impact_n_hits(imp) : 0, n_acc = 0, n_by[FBS_HIT_EXCLUDED + 1] = {0};
+    size_t n_hits = impact ? fbs_impact_n_hits(imp) : 0, n_acc = 0, n_by[FBS_HIT_INCONSISTENT + 1] = {0};
     for (size_t i = 0; i < n_hits; i++) {
         const fbs_hit *h = fbs_impact_hit(imp, i);
         n_by[h->status]++;
@@ -222,7 +223,7 @@ static void print_summary(fbs_cli_format fmt, const fbs_frfset *s, const fbs_imp
                    h->status == FBS_HIT_ACCEPTED ? "accepted" : h->reason);
         }
         printf("  %zu hits: %zu accepted", n_hits, n_acc);
-        for (int r = 1; r <= FBS_HIT_EXCLUDED; r++)
+        for (int r = 1; r <= FBS_HIT_INCONSISTENT; r++)
             if (n_by[r])
                 printf(", %zu %s", n_by[r], fbs_hit_status_name((fbs_hit_status)r));
         printf("\n");
@@ -274,6 +275,7 @@ int fbs_cmd_frf(int argc, char **argv)
         {"exp-decay", required_argument, NULL, O_EXPDECAY}, {"exp-end", required_argument, NULL, O_EXPEND},
         {"no-exp-force", no_argument, NULL, O_NOEXPF},     {"double-hit", required_argument, NULL, O_DOUBLE},
         {"baseline", no_argument, NULL, O_BASELINE},       {"exclude-hit", required_argument, NULL, O_EXCLUDE},
+        {"reject-inconsistent", no_argument, NULL, O_REJECT_INC},
         {"clip", required_argument, NULL, O_CLIP},         {"weak", required_argument, NULL, O_WEAK},
         {"min-force", required_argument, NULL, O_MINF},    {"nperseg", required_argument, NULL, O_NPERSEG},
         {"overlap", required_argument, NULL, O_OVERLAP},   {"window", required_argument, NULL, O_WINDOW},
@@ -339,6 +341,7 @@ int fbs_cmd_frf(int argc, char **argv)
         case O_EXPEND: NUM(exp_end, v > 0 && v <= 1, "a window value in (0, 1]"); break;
         case O_NOEXPF: io.exp_on_force = 0; break;
         case O_BASELINE: io.baseline = 1; break;
+        case O_REJECT_INC: io.reject_inconsistent = 1; break;
         case O_EXCLUDE: {
             const char *colon = strrchr(optarg, ':');
             size_t num;

@@ -66,6 +66,7 @@ const char *fbs_hit_status_name(fbs_hit_status s)
     case FBS_HIT_WEAK: return "too weak";
     case FBS_HIT_INCOMPLETE: return "incomplete";
     case FBS_HIT_EXCLUDED: return "excluded";
+    case FBS_HIT_INCONSISTENT: return "inconsistent";
     }
     return "unknown";
 }
@@ -605,6 +606,106 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
     return FBS_OK;
 }
 
+/* Consistency of the accepted hits of column j over lines k0 .. k0+n_k-1:
+ * each hit's deviation (median over lines and outputs of
+ * |H_hit - H| / |H|) from H, the per-line median of the hits' FRFs when
+ * the column has three hits or more, else est (the column's estimate,
+ * n_k x n_out). Hits far from the others are warned about, or with
+ * reject_inconsistent marked FBS_HIT_INCONSISTENT. ratios holds n_k x
+ * n_out, devs n_hits doubles. */
+static fbs_status column_consistency(fbs_ctx *ctx, fbs_impact *imp, size_t j, size_t k0, size_t n_k,
+                                     const double complex *est, double *ratios, double *devs)
+{
+    const size_t no = imp->n_out, cells = n_k * no;
+    size_t n_col = 0, n_dev = 0;
+    for (size_t i = 0; i < imp->n_hits; i++)
+        n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
+    if (n_col == 0 || (n_col < 3 && !est))
+        return FBS_OK;
+    double complex *hh = NULL, *ref = NULL;
+    double *col = NULL;
+    fbs_status st = FBS_OK;
+    if (n_col >= 3) {
+        size_t nhh;
+        if (!fbs__mul(cells, n_col, &nhh))
+            return fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "sizes overflow");
+        if ((st = fbs__calloc(ctx, nhh, sizeof *hh, &hh)) || (st = fbs__calloc(ctx, 2 * n_col, sizeof *col, &col)) ||
+            (st = fbs__calloc(ctx, cells, sizeof *ref, &ref)))
+            goto done;
+        size_t q = 0;
+        for (size_t i = 0; i < imp->n_hits; i++) {
+            const hit_t *ht = &imp->hits[i];
+            if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
+                continue;
+            for (size_t k = 0; k < n_k; k++)
+                for (size_t o = 0; o < no; o++) {
+                    double complex fk = ht->z[k0 + k];
+                    hh[q * cells + k * no + o] = cabs(fk) > 0.0 ? ht->z[(1 + o) * imp->nl + k0 + k] / fk : 0.0;
+                }
+            q++;
+        }
+        for (size_t c = 0; c < cells; c++) {
+            for (size_t q2 = 0; q2 < n_col; q2++) {
+                col[q2] = creal(hh[q2 * cells + c]);
+                col[n_col + q2] = cimag(hh[q2 * cells + c]);
+            }
+            qsort(col, n_col, sizeof *col, cmp_double);
+            qsort(col + n_col, n_col, sizeof *col, cmp_double);
+            double re = n_col % 2 ? col[n_col / 2] : 0.5 * (col[n_col / 2 - 1] + col[n_col / 2]);
+            double im = n_col % 2 ? col[n_col + n_col / 2] : 0.5 * (col[n_col + n_col / 2 - 1] + col[n_col + n_col / 2]);
+            ref[c] = CMPLX(re, im);
+        }
+    }
+    const double complex *r = ref ? ref : est;
+    for (size_t i = 0; i < imp->n_hits; i++) {
+        hit_t *ht = &imp->hits[i];
+        if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
+            continue;
+        size_t n_r = 0;
+        for (size_t k = 0; k < n_k; k++) {
+            double complex fk = ht->z[k0 + k];
+            for (size_t o = 0; o < no; o++) {
+                double complex rk = r[k * no + o];
+                if (cabs(rk) > 0.0 && cabs(fk) > 0.0)
+                    ratios[n_r++] = cabs(ht->z[(1 + o) * imp->nl + k0 + k] / fk - rk) / cabs(rk);
+            }
+        }
+        qsort(ratios, n_r, sizeof *ratios, cmp_double);
+        ht->pub.deviation = n_r ? ratios[n_r / 2] : 0.0;
+        devs[n_dev++] = ht->pub.deviation;
+    }
+    qsort(devs, n_dev, sizeof *devs, cmp_double);
+    double med = n_dev ? devs[n_dev / 2] : 0.0;
+    for (size_t i = 0; n_dev >= 3 && i < imp->n_hits; i++) {
+        hit_t *ht = &imp->hits[i];
+        const fbs_hit *hp = &ht->pub;
+        if (ht->column != j || hp->status != FBS_HIT_ACCEPTED || !(hp->deviation > FBS_IMPACT_DEVIATION_WARN) ||
+            !(hp->deviation > 3.0 * med))
+            continue;
+        const char *base = strrchr(hp->file, '/') ? strrchr(hp->file, '/') + 1 : hp->file;
+        if (imp->o.reject_inconsistent) {
+            ht->pub.status = FBS_HIT_INCONSISTENT;
+            snprintf(ht->reason, sizeof ht->reason, "inconsistent: differs from the other hits by %.0f %% (typical %.1f %%)",
+                     100.0 * hp->deviation, 100.0 * med);
+            fbs_ctx_log(ctx, "warning: hit %zu of %s (input %s) left out: it differs from the other hits of its column "
+                        "by %.0f %% against %.1f %% typical (a hit at another point or in another direction?)",
+                        hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med);
+        } else {
+            fbs_ctx_log(ctx,
+                        "warning: hit %zu of %s (input %s) differs from the other hits of its column: median "
+                        "|H_hit - H| / |H| %.0f %% against %.1f %% typical; a hit at another point or in another "
+                        "direction? (it is averaged; exclude it with --exclude-hit %s:%zu or use "
+                        "--reject-inconsistent)",
+                        hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med, base, hp->number);
+        }
+    }
+done:
+    free(hh);
+    free(col);
+    free(ref);
+    return st;
+}
+
 fbs_status fbs_impact_exclude(fbs_ctx *ctx, fbs_impact *imp, const char *file, size_t number)
 {
     if (!imp || !file)
@@ -658,6 +759,13 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est,
         goto done;
     for (size_t j = 0; j < ni; j++) {
         size_t used = 0, rejected = 0;
+        size_t n_col = 0;
+        for (size_t i = 0; i < imp->n_hits; i++)
+            n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
+        /* three hits or more: each against the others, before averaging
+         * (inconsistent ones may be left out); fewer: against the estimate */
+        if (n_col >= 3 && (st = column_consistency(ctx, imp, j, k0, n_k, NULL, ratios, devs)))
+            goto done;
         if ((st = fbs_spectra_create(ctx, 1, no, imp->nl, 0, &sp)))
             goto done;
         for (size_t i = 0; i < imp->n_hits; i++) {
@@ -683,85 +791,8 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est,
         eo.coherence = coh;
         if ((st = fbs_spectra_estimate(ctx, sp, est, k0, n_k, &eo)))
             goto done;
-        /* consistency of each hit with the others of its column: against the
-         * per-line median of the hits' own FRFs (robust to one stray hit),
-         * or the estimate when the column has fewer than three hits */
-        size_t n_col = 0, n_dev = 0, cells = n_k * no;
-        for (size_t i = 0; i < imp->n_hits; i++)
-            n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
-        double complex *hh = NULL, *ref = h;
-        double *col = NULL;
-        if (n_col >= 3) {
-            size_t nhh;
-            if (!fbs__mul(cells, n_col, &nhh)) {
-                st = fbs_ctx_fail(ctx, FBS_ERR_OVERFLOW, "sizes overflow");
-                goto done;
-            }
-            if ((st = fbs__calloc(ctx, nhh, sizeof *hh, &hh)) || (st = fbs__calloc(ctx, 2 * n_col, sizeof *col, &col)) ||
-                (st = fbs__calloc(ctx, cells, sizeof *ref, &ref))) {
-                free(hh);
-                free(col);
-                goto done;
-            }
-            size_t q = 0;
-            for (size_t i = 0; i < imp->n_hits; i++) {
-                const hit_t *ht = &imp->hits[i];
-                if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
-                    continue;
-                for (size_t k = 0; k < n_k; k++)
-                    for (size_t o = 0; o < no; o++) {
-                        double complex fk = ht->z[k0 + k];
-                        hh[q * cells + k * no + o] = cabs(fk) > 0.0 ? ht->z[(1 + o) * imp->nl + k0 + k] / fk : 0.0;
-                    }
-                q++;
-            }
-            for (size_t c = 0; c < cells; c++) {
-                for (size_t q2 = 0; q2 < n_col; q2++) {
-                    col[q2] = creal(hh[q2 * cells + c]);
-                    col[n_col + q2] = cimag(hh[q2 * cells + c]);
-                }
-                qsort(col, n_col, sizeof *col, cmp_double);
-                qsort(col + n_col, n_col, sizeof *col, cmp_double);
-                double re = n_col % 2 ? col[n_col / 2] : 0.5 * (col[n_col / 2 - 1] + col[n_col / 2]);
-                double im = n_col % 2 ? col[n_col + n_col / 2]
-                                      : 0.5 * (col[n_col + n_col / 2 - 1] + col[n_col + n_col / 2]);
-                ref[c] = CMPLX(re, im);
-            }
-        }
-        for (size_t i = 0; i < imp->n_hits; i++) {
-            hit_t *ht = &imp->hits[i];
-            if (ht->column != j || ht->pub.status != FBS_HIT_ACCEPTED)
-                continue;
-            size_t n_r = 0;
-            for (size_t k = 0; k < n_k; k++) {
-                double complex fk = ht->z[k0 + k];
-                for (size_t o = 0; o < no; o++) {
-                    double complex rk = ref[k * no + o];
-                    if (cabs(rk) > 0.0 && cabs(fk) > 0.0)
-                        ratios[n_r++] = cabs(ht->z[(1 + o) * imp->nl + k0 + k] / fk - rk) / cabs(rk);
-                }
-            }
-            qsort(ratios, n_r, sizeof *ratios, cmp_double);
-            ht->pub.deviation = n_r ? ratios[n_r / 2] : 0.0;
-            devs[n_dev++] = ht->pub.deviation;
-        }
-        free(hh);
-        free(col);
-        if (ref != h)
-            free(ref);
-        qsort(devs, n_dev, sizeof *devs, cmp_double);
-        double med = n_dev ? devs[n_dev / 2] : 0.0;
-        for (size_t i = 0; n_dev >= 3 && i < imp->n_hits; i++) {
-            const fbs_hit *hp = &imp->hits[i].pub;
-            if (imp->hits[i].column == j && hp->status == FBS_HIT_ACCEPTED && hp->deviation > FBS_IMPACT_DEVIATION_WARN &&
-                hp->deviation > 3.0 * med)
-                fbs_ctx_log(ctx,
-                            "warning: hit %zu of %s (input %s) differs from the other hits of its column: median "
-                            "|H_hit - H| / |H| %.0f %% against %.1f %% typical; a hit at another point or in another "
-                            "direction? (it is averaged; exclude it with --exclude-hit %s:%zu)",
-                            hp->number, hp->file, imp->in_labels[j], 100.0 * hp->deviation, 100.0 * med,
-                            strrchr(hp->file, '/') ? strrchr(hp->file, '/') + 1 : hp->file, hp->number);
-        }
+        if (n_col < 3 && (st = column_consistency(ctx, imp, j, k0, n_k, h, ratios, devs)))
+            goto done;
         for (size_t k = 0; k < n_k; k++)
             for (size_t i = 0; i < no; i++) {
                 fbs_frfset_line(set, k)[i + j * no] = h[k * no + i];

@@ -442,6 +442,23 @@ FBS_TEST(impact_inconsistent_hit_is_flagged)
     CHECK_STR_EQ(fbs_frfset_meta(set, "averages"), "p1:z=3");
     fbs_frfset_destroy(set);
     fbs_impact_destroy(imp);
+    /* left out automatically with reject_inconsistent */
+    o.reject_inconsistent = 1;
+    REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
+    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
+    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
+    fbs_recording_close(r);
+    REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
+    CHECK_INT_EQ(fbs_impact_hit(imp, 2)->status, FBS_HIT_INCONSISTENT);
+    CHECK(strstr(fbs_impact_hit(imp, 2)->reason, "inconsistent: differs from the other hits by") != NULL);
+    for (size_t i = 0; i < 4; i++)
+        if (i != 2)
+            CHECK_INT_EQ(fbs_impact_hit(imp, i)->status, FBS_HIT_ACCEPTED);
+    CHECK_STR_EQ(fbs_frfset_meta(set, "averages"), "p1:z=3");
+    CHECK(worst_vs_truth(&sys, set) < 1e-6);
+    CHECK(strstr(fbs_frfset_meta(set, "hits"), ",inconsistent,") != NULL);
+    fbs_frfset_destroy(set);
+    fbs_impact_destroy(imp);
     fbs_channel_table_destroy(t);
     fbs_ctx_destroy(ctx);
 }

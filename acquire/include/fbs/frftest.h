@@ -38,6 +38,8 @@ typedef struct fbs_impact_options {
                               (sensor offsets, slow drift) before peak, pulses and spectra, and the trigger
                               compares the force less its running mean over the preceding pre-trigger length;
                               needs pretrigger > 0; clipping is judged on the raw samples. Default 0 */
+    int reject_inconsistent; /* nonzero: fbs_impact_estimate leaves out hits far from the others of their
+                                column (see FBS_IMPACT_DEVIATION_WARN; three hits or more); default 0: warn */
 } fbs_impact_options;
 
 /* Fills the defaults above. The force range is the channel's full scale
@@ -52,7 +54,8 @@ typedef enum fbs_hit_status {
     FBS_HIT_OVERLOAD = 2,   /* a used channel reached clip_level of its full scale */
     FBS_HIT_WEAK = 3,       /* peak below min_force or weak_fraction of the median */
     FBS_HIT_INCOMPLETE = 4, /* record cut by the start or end of the file */
-    FBS_HIT_EXCLUDED = 5    /* excluded by the user (fbs_impact_exclude) */
+    FBS_HIT_EXCLUDED = 5,   /* excluded by the user (fbs_impact_exclude) */
+    FBS_HIT_INCONSISTENT = 6 /* far from the other hits of its column (reject_inconsistent) */
 } fbs_hit_status;
 
 typedef struct fbs_hit {
@@ -78,7 +81,8 @@ typedef struct fbs_hit {
 
 /* An accepted hit whose deviation exceeds this and three times the median
  * deviation of its column (at least three hits) is warned about: hit at
- * another point or in another direction? */
+ * another point or in another direction?), or with reject_inconsistent
+ * left out as FBS_HIT_INCONSISTENT. */
 #define FBS_IMPACT_DEVIATION_WARN 0.1
 
 /* Shaker tests with several references warn when the ordinary coherence

@@ -261,26 +261,29 @@ static fbs_status finish_record(fbs_ctx *ctx, fbs_impact *imp, const fbs__chanma
         return st;
     for (size_t c = 0; c < nc; c++) {
         const double *w = c == 0 ? imp->wf : imp->we;
-        const double b = pre ? pre_mean(rec, nc, c, pre) : 0.0;
-        for (size_t t = 0; t < N; t++)
+        /* pre-trigger mean: removed with baseline removal (the force's is f0);
+         * the leakage check of the responses measures from it either way */
+        const double mu = c == 0 ? f0 : imp->pre ? pre_mean(rec, nc, c, imp->pre) : 0.0, b = pre ? mu : 0.0;
+        /* leakage of the responses, in the same pass: the amplitude of the
+         * response left in the last 5 % of the windowed record (its r.m.s.
+         * times sqrt 2, less the sensor noise that the pre-trigger shows,
+         * windowed alike), relative to the peak; both measured from the
+         * pre-trigger mean (an offset that was there before the hit is no
+         * undecayed response) */
+        const size_t t_end = N - (N / 20 > 0 ? N / 20 : 1), n_end = N - t_end;
+        double pk = 0.0, e2 = 0.0, w2 = 0.0;
+        for (size_t t = 0; t < N; t++) {
             imp->fft_in[t] = (rec[t * nc + c] - b) * w[t];
-        if (c > 0) {
-            /* leakage: the amplitude of the response left in the last 5 % of
-             * the windowed record (its r.m.s. times sqrt 2, less the sensor
-             * noise that the pre-trigger shows, windowed alike), relative to
-             * the peak; both measured from the pre-trigger mean (an offset
-             * that was there before the hit is no undecayed response) */
-            const double mu = imp->pre ? pre_mean(rec, nc, c, imp->pre) : 0.0;
-            size_t t_end = N - (N / 20 > 0 ? N / 20 : 1), n_end = N - t_end;
-            double pk = 0.0, e2 = 0.0, w2 = 0.0;
-            for (size_t t = 0; t < N; t++) {
-                double a = fabs((rec[t * nc + c] - mu) * w[t]);
-                pk = a > pk ? a : pk;
-                if (t >= t_end) {
-                    e2 += a * a;
-                    w2 += w[t] * w[t];
-                }
+            if (c == 0)
+                continue;
+            double a = fabs((rec[t * nc + c] - mu) * w[t]);
+            pk = a > pk ? a : pk;
+            if (t >= t_end) {
+                e2 += a * a;
+                w2 += w[t] * w[t];
             }
+        }
+        if (c > 0) {
             double noise2 = 0.0;
             if (imp->pre >= 2) {
                 for (size_t t = 0; t < imp->pre; t++)
@@ -606,20 +609,18 @@ fbs_status fbs_impact_hits_csv(fbs_ctx *ctx, const fbs_impact *imp, char **out)
     return FBS_OK;
 }
 
-/* Consistency of the accepted hits of column j over lines k0 .. k0+n_k-1:
- * each hit's deviation (median over lines and outputs of
+/* Consistency of the n_col accepted hits of column j over lines
+ * k0 .. k0+n_k-1: each hit's deviation (median over lines and outputs of
  * |H_hit - H| / |H|) from H, the per-line median of the hits' FRFs when
- * the column has three hits or more, else est (the column's estimate,
- * n_k x n_out). Hits far from the others are warned about, or with
- * reject_inconsistent marked FBS_HIT_INCONSISTENT. ratios holds n_k x
- * n_out, devs n_hits doubles. */
-static fbs_status column_consistency(fbs_ctx *ctx, fbs_impact *imp, size_t j, size_t k0, size_t n_k,
+ * there are three or more, else est (the column's estimate, n_k x n_out).
+ * Hits far from the others are warned about, or with reject_inconsistent
+ * marked FBS_HIT_INCONSISTENT. ratios holds n_k x n_out, devs n_hits
+ * doubles. */
+static fbs_status column_consistency(fbs_ctx *ctx, fbs_impact *imp, size_t j, size_t n_col, size_t k0, size_t n_k,
                                      const double complex *est, double *ratios, double *devs)
 {
     const size_t no = imp->n_out, cells = n_k * no;
-    size_t n_col = 0, n_dev = 0;
-    for (size_t i = 0; i < imp->n_hits; i++)
-        n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
+    size_t n_dev = 0;
     if (n_col == 0 || (n_col < 3 && !est))
         return FBS_OK;
     double complex *hh = NULL, *ref = NULL;
@@ -764,7 +765,7 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est,
             n_col += imp->hits[i].column == j && imp->hits[i].pub.status == FBS_HIT_ACCEPTED;
         /* three hits or more: each against the others, before averaging
          * (inconsistent ones may be left out); fewer: against the estimate */
-        if (n_col >= 3 && (st = column_consistency(ctx, imp, j, k0, n_k, NULL, ratios, devs)))
+        if (n_col >= 3 && (st = column_consistency(ctx, imp, j, n_col, k0, n_k, NULL, ratios, devs)))
             goto done;
         if ((st = fbs_spectra_create(ctx, 1, no, imp->nl, 0, &sp)))
             goto done;
@@ -791,7 +792,7 @@ fbs_status fbs_impact_estimate(fbs_ctx *ctx, fbs_impact *imp, fbs_estimator est,
         eo.coherence = coh;
         if ((st = fbs_spectra_estimate(ctx, sp, est, k0, n_k, &eo)))
             goto done;
-        if (n_col < 3 && (st = column_consistency(ctx, imp, j, k0, n_k, h, ratios, devs)))
+        if (n_col < 3 && (st = column_consistency(ctx, imp, j, n_col, k0, n_k, h, ratios, devs)))
             goto done;
         for (size_t k = 0; k < n_k; k++)
             for (size_t i = 0; i < no; i++) {

@@ -287,11 +287,6 @@ static fbs_status prep_build(fbs_ctx *ctx, const fbs_coupling *c, const fbs_coup
         pr->data[s] = fbs_frfset_data_const(set);
         pr->nout[s] = fbs_frfset_n_out(set);
         pr->stride[s] = fbs_frfset_n_out(set) * fbs_frfset_n_in(set);
-        if (!fbs_quantity_is_frf(fbs_frfset_quantity(set))) {
-            st = fbs_ctx_fail(ctx, FBS_ERR_ARG, "substructure '%s' holds %s data, not FRFs: it cannot be coupled",
-                              sub->name, fbs_quantity_name(fbs_frfset_quantity(set)));
-            goto fail;
-        }
         pr->qpow[s] = (int)fbs_frfset_quantity(set);
         pr->sign[s] = sub->sign;
         if (pr->qpow[s] > 0 && n_f && target[0] == 0.0) {

@@ -459,56 +459,41 @@ static void embed_svg(FILE *f, const char *path)
     free(svg);
 }
 
-/* Measurement quality of the measured sets, from their provenance. */
-static void quality_table(fbs_ctx *ctx, const char *results, char **names, size_t n, FILE *f)
+/* The measurement-quality row of a measured set (one with a "test"
+ * provenance), from its provenance; nothing for other sets. */
+static void quality_row(const char *name, const fbs_frfset *s, FILE *f)
 {
-    bool head = false;
-    for (size_t i = 0; i < n; i++) {
-        fbs_frfset *s = NULL;
-        if (fbs_store_read(ctx, results, names[i], &s))
-            continue;
-        const char *test = fbs_frfset_meta(s, "test");
-        if (!test) {
-            fbs_frfset_destroy(s);
-            continue;
-        }
-        if (!head)
-            fprintf(f, "<h3>Measurement quality</h3>\n<table class=\"quality\">\n<tr><th>substructure</th><th>test</th>"
-                       "<th>averages</th><th>hits accepted</th><th>force spectrum &minus;20&nbsp;dB [Hz]</th>"
-                       "<th>response at record end [%%]</th><th>clipping</th></tr>\n");
-        head = true;
-        const char *avg = fbs_frfset_meta(s, "averages"), *hits = fbs_frfset_meta(s, "hits"),
-                   *roll = fbs_frfset_meta(s, "force_rolloff_hz"), *end = fbs_frfset_meta(s, "record_end_max"),
-                   *over = fbs_frfset_meta(s, "overload");
-        size_t n_hits = 0, n_acc = 0;
-        for (const char *l = hits ? strchr(hits, '\n') : NULL; l; l = strchr(l + 1, '\n')) {
-            n_hits++;
-            const char *e = strchr(l + 1, '\n');
-            const char *a = strstr(l, ",accepted,");
-            n_acc += a && (!e || a < e);
-        }
-        fprintf(f, "<tr><td>");
-        html_text(f, names[i]);
-        fprintf(f, "</td><td>");
-        html_text(f, test);
-        fprintf(f, "</td><td>");
-        html_text(f, avg ? avg : "");
-        if (hits)
-            fprintf(f, "</td><td>%zu of %zu", n_acc, n_hits);
-        else
-            fprintf(f, "</td><td>&ndash;");
-        fprintf(f, "</td><td>");
-        html_text(f, roll ? roll : "\u2013");
-        fprintf(f, "</td><td>");
-        if (end)
-            fprintf(f, "%.2f", 100.0 * strtod(end, NULL));
-        else
-            fprintf(f, "&ndash;");
-        fprintf(f, "</td><td>%s</td></tr>\n", !over ? "&ndash;" : strcmp(over, "none") == 0 ? "none" : "yes (see warnings)");
-        fbs_frfset_destroy(s);
+    const char *test = fbs_frfset_meta(s, "test");
+    if (!test)
+        return;
+    const char *avg = fbs_frfset_meta(s, "averages"), *hits = fbs_frfset_meta(s, "hits"),
+               *roll = fbs_frfset_meta(s, "force_rolloff_hz"), *end = fbs_frfset_meta(s, "record_end_max"),
+               *over = fbs_frfset_meta(s, "overload");
+    size_t n_hits = 0, n_acc = 0;
+    for (const char *l = hits ? strchr(hits, '\n') : NULL; l; l = strchr(l + 1, '\n')) {
+        n_hits++;
+        const char *e = strchr(l + 1, '\n');
+        const char *a = strstr(l, ",accepted,");
+        n_acc += a && (!e || a < e);
     }
-    if (head)
-        fprintf(f, "</table>\n");
+    fprintf(f, "<tr><td>");
+    html_text(f, name);
+    fprintf(f, "</td><td>");
+    html_text(f, test);
+    fprintf(f, "</td><td>");
+    html_text(f, avg ? avg : "");
+    if (hits)
+        fprintf(f, "</td><td>%zu of %zu", n_acc, n_hits);
+    else
+        fprintf(f, "</td><td>&ndash;");
+    fprintf(f, "</td><td>");
+    html_text(f, roll ? roll : "\u2013");
+    fprintf(f, "</td><td>");
+    if (end)
+        fprintf(f, "%.2f", 100.0 * strtod(end, NULL));
+    else
+        fprintf(f, "&ndash;");
+    fprintf(f, "</td><td>%s</td></tr>\n", !over ? "&ndash;" : strcmp(over, "none") == 0 ? "none" : "yes (see warnings)");
 }
 
 static void frf_summary(const project *p, const char *results, FILE *f)
@@ -518,6 +503,9 @@ static void frf_summary(const project *p, const char *results, FILE *f)
         return;
     char **names = NULL;
     size_t n = 0;
+    char *qbuf = NULL;
+    size_t qlen = 0;
+    FILE *q = open_memstream(&qbuf, &qlen); /* quality rows, shown after the table */
     if (fbs_store_list(ctx, results, &names, &n) == FBS_OK) {
         fprintf(f, "<table class=\"frfs\">\n<tr><th>substructure</th><th>source</th><th>quantity</th><th>lines</th>"
                    "<th>outputs</th><th>inputs</th><th>interface</th></tr>\n");
@@ -543,11 +531,18 @@ static void frf_summary(const project *p, const char *results, FILE *f)
                 fprintf(f, "%s%s %.3g&ndash;%.3g", d ? "<br>" : "", fbs_frfset_diagnostic_name(s, d), lo, hi);
             }
             fprintf(f, "</td></tr>\n");
+            if (q)
+                quality_row(names[i], s, q);
             fbs_frfset_destroy(s);
         }
         fprintf(f, "</table>\n");
-        quality_table(ctx, results, names, n, f);
     }
+    if (q && fclose(q) == 0 && qlen)
+        fprintf(f, "<h3>Measurement quality</h3>\n<table class=\"quality\">\n<tr><th>substructure</th><th>test</th>"
+                   "<th>averages</th><th>hits accepted</th><th>force spectrum &minus;20&nbsp;dB [Hz]</th>"
+                   "<th>response at record end [%%]</th><th>clipping</th></tr>\n%s</table>\n",
+                qbuf);
+    free(qbuf);
     fbs_store_free_names(names, n);
     fbs_ctx_destroy(ctx);
     (void)p;

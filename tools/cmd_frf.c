@@ -284,7 +284,11 @@ int fbs_cmd_frf(int argc, char **argv)
         {"format", required_argument, NULL, O_FORMAT},     {"threads", required_argument, NULL, O_THREADS},
         {"help", no_argument, NULL, 'h'},                  {NULL, 0, NULL, 0}};
     const char *cmd = "frf";
-    const char *tables[256], *excluded[256];
+    const char *tables[256];
+    struct {
+        const char *file; /* FILE:N as given; the file is the first len bytes */
+        size_t len, number;
+    } excluded[256];
     size_t n_tables = 0, n_excluded = 0;
     int mode = 0; /* 1 impact, 2 random */
     const char *out_path = NULL, *name = NULL, *dataset = NULL, *est_name = "H1", *win_name = "hann";
@@ -345,12 +349,15 @@ int fbs_cmd_frf(int argc, char **argv)
         case O_EXCLUDE: {
             const char *colon = strrchr(optarg, ':');
             size_t num;
-            if (!colon || colon == optarg || !fbs_cli_parse_size(colon + 1, &num) || num == 0)
+            if (!colon || colon == optarg || (size_t)(colon - optarg) >= PATH_MAX ||
+                !fbs_cli_parse_size(colon + 1, &num) || num == 0)
                 return fbs_cli_usage(cmd, "--exclude-hit needs FILE:N (a recording and its hit number), not '%s'",
                                      optarg);
             if (n_excluded == sizeof excluded / sizeof excluded[0])
                 return fbs_cli_usage(cmd, "too many --exclude-hit");
-            excluded[n_excluded++] = optarg;
+            excluded[n_excluded].file = optarg;
+            excluded[n_excluded].len = (size_t)(colon - optarg);
+            excluded[n_excluded++].number = num;
             break;
         }
         case O_DOUBLE: NUM(io.double_hit, v > 0 && v < 1, "a fraction in (0, 1)"); break;
@@ -474,12 +481,9 @@ int fbs_cmd_frf(int argc, char **argv)
             }
         }
         for (size_t e = 0; e < n_excluded; e++) {
-            const char *colon = strrchr(excluded[e], ':');
             char file[PATH_MAX];
-            size_t num = 0;
-            snprintf(file, sizeof file, "%.*s", (int)(colon - excluded[e]), excluded[e]);
-            fbs_cli_parse_size(colon + 1, &num);
-            if ((st = fbs_impact_exclude(ctx, imp, file, num))) {
+            snprintf(file, sizeof file, "%.*s", (int)excluded[e].len, excluded[e].file);
+            if ((st = fbs_impact_exclude(ctx, imp, file, excluded[e].number))) {
                 fbs_cli_ctx_done(ctx);
                 rc = fbs_cli_fail(cmd, ctx, st);
                 goto done;

@@ -97,4 +97,21 @@ extern int fbs_test_failures;
 #define FBS_BINARY_DIR "."
 #endif
 
+/* Log callback (fbs_ctx_set_log(ctx, fbs_test_log_capture, &log)) that
+ * counts the messages containing log.needle and keeps the last of them. */
+typedef struct fbs_test_log {
+    const char *needle;
+    size_t count;
+    char last[2048];
+} fbs_test_log;
+
+static inline void fbs_test_log_capture(void *user, const char *msg)
+{
+    fbs_test_log *l = user;
+    if (strstr(msg, l->needle)) {
+        l->count++;
+        snprintf(l->last, sizeof l->last, "%s", msg);
+    }
+}
+
 #endif

@@ -49,6 +49,17 @@ static double *impact_frames(const sim_system *sys, size_t j, const hit_spec *hi
     return fr;
 }
 
+/* Streams the recording at path into imp (force DoF dof, or the table's). */
+static fbs_status add_file(fbs_ctx *ctx, fbs_impact *imp, const char *path, const fbs_channel_table *t, const char *dof)
+{
+    fbs_recording *r = NULL;
+    fbs_status st = fbs_recording_open(ctx, path, NULL, &r);
+    if (!st)
+        st = fbs_impact_add(ctx, imp, r, t, dof);
+    fbs_recording_close(r);
+    return st;
+}
+
 static fbs_channel_table *table2(fbs_ctx *ctx, const char *name, double sens_x, const char *fsv)
 {
     char text[1024];
@@ -105,10 +116,7 @@ FBS_TEST(impact_roving_hammer_matches_truth)
         const char *p = acq_path(j ? "rov_b.h5" : "rov_a.h5");
         REQUIRE_OK(ctx, acq_write_rec(ctx, p, FBS_REC_HDF5_FLOAT64, fs, 3, fr, n));
         free(fr);
-        fbs_recording *r = NULL;
-        REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-        REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, j ? "p2:z" : NULL));
-        fbs_recording_close(r);
+        REQUIRE_OK(ctx, add_file(ctx, imp, p, t, j ? "p2:z" : NULL));
     }
     CHECK_INT_EQ(fbs_impact_n_hits(imp), 8);
     for (size_t i = 0; i < fbs_impact_n_hits(imp); i++) {
@@ -175,10 +183,7 @@ FBS_TEST(impact_baseline_removes_sensor_offsets)
         fbs_impact *imp = NULL;
         REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
         for (size_t j = 0; j < 2; j++) {
-            fbs_recording *r = NULL;
-            REQUIRE_OK(ctx, fbs_recording_open(ctx, paths[j], NULL, &r));
-            REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, j ? "p2:z" : NULL));
-            fbs_recording_close(r);
+            REQUIRE_OK(ctx, add_file(ctx, imp, paths[j], t, j ? "p2:z" : NULL));
         }
         CHECK_INT_EQ(fbs_impact_n_hits(imp), 6);
         for (size_t i = 0; i < fbs_impact_n_hits(imp); i++) {
@@ -278,10 +283,7 @@ FBS_TEST(impact_record_end_shows_leakage)
         o.exp_decay = w ? a : 0.0;
         fbs_impact *imp = NULL;
         REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-        fbs_recording *r = NULL;
-        REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-        REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-        fbs_recording_close(r);
+        REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
         REQUIRE(fbs_impact_n_hits(imp) == 2);
         for (size_t i = 0; i < 2; i++) {
             const fbs_hit *h = fbs_impact_hit(imp, i);
@@ -311,12 +313,6 @@ FBS_TEST(impact_record_end_shows_leakage)
  * pulse of duration T is where |cos(pi f T) / (1 - (2 f T)^2)| = 0.1
  * (f T = 1.3053); a hit's force_rolloff is the first line past it. A
  * band analysed beyond it is warned about. */
-static void warn_capture(void *user, const char *msg)
-{
-    if (strstr(msg, "warning:") && strstr(msg, "force spectrum"))
-        snprintf(user, 512, "%s", msg);
-}
-
 FBS_TEST(impact_force_rolloff_of_half_sine)
 {
     fbs_ctx *ctx;
@@ -347,25 +343,22 @@ FBS_TEST(impact_force_rolloff_of_half_sine)
     o.force_window = 0.1;
     fbs_impact *imp = NULL;
     REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-    fbs_recording *r = NULL;
-    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-    fbs_recording_close(r);
+    REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
     REQUIRE(fbs_impact_n_hits(imp) == 2);
     for (size_t i = 0; i < 2; i++) {
         double got = fbs_impact_hit(imp, i)->force_rolloff;
         fprintf(stderr, "hit %zu: force -20 dB at %.3f Hz, analytic %.3f Hz\n", i + 1, got, f20);
         CHECK(got >= f20 - 0.5 * df && got <= f20 + 1.5 * df);
     }
-    char warn[512] = "";
-    fbs_ctx_set_log(ctx, warn_capture, warn);
+    fbs_test_log warn = {.needle = "warning: the force spectrum"};
+    fbs_ctx_set_log(ctx, fbs_test_log_capture, &warn);
     fbs_frfset *set = NULL;
     REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 50.0, &set)); /* inside the band: quiet */
-    CHECK_STR_EQ(warn, "");
+    CHECK_INT_EQ(warn.count, 0);
     CHECK_NEAR(strtod(fbs_frfset_meta(set, "force_rolloff_hz"), NULL), fbs_impact_hit(imp, 0)->force_rolloff, 1e-3);
     fbs_frfset_destroy(set);
     REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 200.0, &set)); /* beyond it: warned */
-    CHECK(strstr(warn, "falls 20 dB below its low-frequency level") != NULL);
+    CHECK(strstr(warn.last, "falls 20 dB below its low-frequency level") != NULL);
     fbs_frfset_destroy(set);
     fbs_impact_destroy(imp);
     fbs_channel_table_destroy(t);
@@ -375,12 +368,6 @@ FBS_TEST(impact_force_rolloff_of_half_sine)
 /* Consistency: four hits meant for p1, the third landing on p2. The third
  * deviates from its column's estimate by far more than the others and is
  * warned about by number. */
-static void dev_capture(void *user, const char *msg)
-{
-    if (strstr(msg, "warning:") && strstr(msg, "differs from the other hits"))
-        snprintf(user, 512, "%s", msg);
-}
-
 FBS_TEST(impact_inconsistent_hit_is_flagged)
 {
     fbs_ctx *ctx;
@@ -404,13 +391,10 @@ FBS_TEST(impact_inconsistent_hit_is_flagged)
     o.record_length = 3.0;
     fbs_impact *imp = NULL;
     REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-    fbs_recording *r = NULL;
-    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-    fbs_recording_close(r);
+    REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
     REQUIRE(fbs_impact_n_hits(imp) == 4);
-    char warn[512] = "";
-    fbs_ctx_set_log(ctx, dev_capture, warn);
+    fbs_test_log warn = {.needle = "differs from the other hits"};
+    fbs_ctx_set_log(ctx, fbs_test_log_capture, &warn);
     fbs_frfset *set = NULL;
     REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
     for (size_t i = 0; i < 4; i++) {
@@ -422,8 +406,9 @@ FBS_TEST(impact_inconsistent_hit_is_flagged)
         else
             CHECK(h->deviation < 0.5 * fbs_impact_hit(imp, 2)->deviation);
     }
-    CHECK(strstr(warn, "hit 3 of ") != NULL);
-    CHECK(strstr(warn, "--exclude-hit acq_dev.h5:3") != NULL);
+    CHECK_INT_EQ(strncmp(warn.last, "warning:", 8), 0);
+    CHECK(strstr(warn.last, "hit 3 of ") != NULL);
+    CHECK(strstr(warn.last, "--exclude-hit acq_dev.h5:3") != NULL);
     CHECK(strstr(fbs_frfset_meta(set, "hits"), "record_end,deviation,status") != NULL);
     CHECK(worst_vs_truth(&sys, set) > 1e-2); /* the stray hit is in the average */
     fbs_frfset_destroy(set);
@@ -434,20 +419,18 @@ FBS_TEST(impact_inconsistent_hit_is_flagged)
     REQUIRE_OK(ctx, fbs_impact_exclude(ctx, imp, "acq_dev.h5", 3));
     CHECK_INT_EQ(fbs_impact_hit(imp, 2)->status, FBS_HIT_EXCLUDED);
     CHECK_STR_EQ(fbs_impact_hit(imp, 2)->reason, "excluded by the user");
-    warn[0] = '\0';
+    warn.count = 0;
     REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
     fprintf(stderr, "excluded: worst %.3g\n", worst_vs_truth(&sys, set));
     CHECK(worst_vs_truth(&sys, set) < 1e-6);
-    CHECK_STR_EQ(warn, "");
+    CHECK_INT_EQ(warn.count, 0);
     CHECK_STR_EQ(fbs_frfset_meta(set, "averages"), "p1:z=3");
     fbs_frfset_destroy(set);
     fbs_impact_destroy(imp);
     /* left out automatically with reject_inconsistent */
     o.reject_inconsistent = 1;
     REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-    fbs_recording_close(r);
+    REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
     REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 400.0, &set));
     CHECK_INT_EQ(fbs_impact_hit(imp, 2)->status, FBS_HIT_INCONSISTENT);
     CHECK(strstr(fbs_impact_hit(imp, 2)->reason, "inconsistent: differs from the other hits by") != NULL);
@@ -496,10 +479,7 @@ FBS_TEST(impact_screening_reasons)
     o.hysteresis = 0.01;
     fbs_impact *imp = NULL;
     REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-    fbs_recording *r = NULL;
-    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-    fbs_recording_close(r);
+    REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
     REQUIRE(fbs_impact_n_hits(imp) == 6);
     const fbs_hit_status want[6] = {FBS_HIT_ACCEPTED, FBS_HIT_DOUBLE, FBS_HIT_OVERLOAD,
                                     FBS_HIT_WEAK,     FBS_HIT_ACCEPTED, FBS_HIT_INCOMPLETE};
@@ -639,10 +619,7 @@ FBS_TEST(impact_exponential_window_damping_correction)
         o.exp_decay = pass ? log(1000.0) / 2.0 : 0.0;
         fbs_impact *imp = NULL;
         REQUIRE_OK(ctx, fbs_impact_create(ctx, &o, &imp));
-        fbs_recording *r = NULL;
-        REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-        REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-        fbs_recording_close(r);
+        REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
         fbs_frfset *set = NULL;
         REQUIRE_OK(ctx, fbs_impact_estimate(ctx, imp, FBS_EST_H1, 1.0, 100.0, &set));
         const char *a_text = fbs_frfset_meta(set, "exp_decay_per_s");
@@ -723,9 +700,7 @@ FBS_TEST(impact_bad_input)
     fbs_recording_close(r);
     fr[3 * 1500 + 2] = 0;
     /* a second file at another sample rate */
-    REQUIRE_OK(ctx, fbs_recording_open(ctx, p, NULL, &r));
-    REQUIRE_OK(ctx, fbs_impact_add(ctx, imp, r, t, NULL));
-    fbs_recording_close(r);
+    REQUIRE_OK(ctx, add_file(ctx, imp, p, t, NULL));
     const char *p2 = acq_path("rate2.wav");
     REQUIRE_OK(ctx, acq_write_rec(ctx, p2, FBS_REC_WAV_FLOAT, 2048, 3, fr, n));
     REQUIRE_OK(ctx, fbs_recording_open(ctx, p2, NULL, &r));

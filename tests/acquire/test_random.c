@@ -116,12 +116,6 @@ FBS_TEST(random_two_shakers_match_truth)
 
 /* Two shakers driven by nearly the same signal: G_ff is close to singular
  * and the estimate warns; independent shakers (above) do not. */
-static void corr_capture(void *user, const char *msg)
-{
-    if (strstr(msg, "warning:") && strstr(msg, "nearly correlated"))
-        snprintf(user, 512, "%s", msg);
-}
-
 FBS_TEST(random_correlated_references_warn)
 {
     fbs_ctx *ctx;
@@ -151,8 +145,8 @@ FBS_TEST(random_correlated_references_warn)
         free(fr);
         fbs_recording *rec = NULL;
         REQUIRE_OK(ctx, fbs_recording_open(ctx, path, NULL, &rec));
-        char warn[512] = "";
-        fbs_ctx_set_log(ctx, corr_capture, warn);
+        fbs_test_log warn = {.needle = "nearly correlated"};
+        fbs_ctx_set_log(ctx, fbs_test_log_capture, &warn);
         const fbs_channel_table *tabs[1] = {t};
         fbs_frfset *set = NULL;
         REQUIRE_OK(ctx, fbs_random_estimate(ctx, &o, FBS_EST_H1, 0, 400, &rec, tabs, 1, &set));
@@ -164,10 +158,11 @@ FBS_TEST(random_correlated_references_warn)
                 corr ? "correlated" : "independent", cmax);
         if (corr) {
             CHECK(cmax > FBS_INPUT_COHERENCE_WARN);
-            CHECK(strstr(warn, "the references are nearly correlated at ") != NULL);
+            CHECK_INT_EQ(strncmp(warn.last, "warning:", 8), 0);
+            CHECK(strstr(warn.last, "the references are nearly correlated at ") != NULL);
         } else {
             CHECK(cmax < FBS_INPUT_COHERENCE_WARN);
-            CHECK_STR_EQ(warn, "");
+            CHECK_INT_EQ(warn.count, 0);
         }
         fbs_frfset_destroy(set);
         fbs_recording_close(rec);

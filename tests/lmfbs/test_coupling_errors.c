@@ -339,20 +339,6 @@ FBS_TEST(error_singular_interface)
     teardown(&x);
 }
 
-typedef struct {
-    char text[2048];
-    size_t n_warn;
-} log_capture;
-
-static void capture(void *user, const char *msg)
-{
-    log_capture *lc = user;
-    if (strstr(msg, "warning:")) {
-        lc->n_warn++;
-        snprintf(lc->text, sizeof lc->text, "%s", msg);
-    }
-}
-
 /* A badly scaled interface (one pair weighted 1e-6: M = D M0 D) is still
  * solved, and the context warns that digits are lost; the same interface
  * with weight 1 gives no warning. */
@@ -361,8 +347,8 @@ FBS_TEST(ill_conditioned_interface_warns)
     for (int scaled = 0; scaled < 2; scaled++) {
         fixture x;
         REQUIRE(setup(&x));
-        log_capture lc = {{0}, 0};
-        fbs_ctx_set_log(x.ctx, capture, &lc);
+        fbs_test_log lc = {.needle = "warning:"};
+        fbs_ctx_set_log(x.ctx, fbs_test_log_capture, &lc);
         REQUIRE_OK(x.ctx, fbs_coupling_pair(x.ctx, x.cp, 0, "q:z", 1, "q:z", FBS_ROW_BOTH, 1.0));
         REQUIRE_OK(x.ctx, fbs_coupling_pair(x.ctx, x.cp, 1, "r:z", 2, "r:z", FBS_ROW_BOTH, scaled ? 1e-6 : 1.0));
         fbs_frfset *res = NULL;
@@ -374,15 +360,15 @@ FBS_TEST(ill_conditioned_interface_warns)
                     cmax = fmax(cmax, fbs_frfset_diagnostic_values(res, d)[k]);
         if (scaled) {
             CHECK(cmax > FBS_COUPLING_COND_WARN);
-            CHECK_INT_EQ(lc.n_warn, 1);
-            CHECK(strstr(lc.text, "is ill-conditioned at ") != NULL);
-            CHECK(strstr(lc.text, "truncated-SVD") != NULL);
+            CHECK_INT_EQ(lc.count, 1);
+            CHECK(strstr(lc.last, "is ill-conditioned at ") != NULL);
+            CHECK(strstr(lc.last, "truncated-SVD") != NULL);
         } else {
             CHECK(cmax < FBS_COUPLING_COND_WARN);
-            CHECK_INT_EQ(lc.n_warn, 0);
+            CHECK_INT_EQ(lc.count, 0);
         }
         fprintf(stderr, "weight %g: interface condition up to %.3g, %zu warning(s)\n", scaled ? 1e-6 : 1.0, cmax,
-                lc.n_warn);
+                lc.count);
         fbs_frfset_destroy(res);
         teardown(&x);
     }

@@ -394,18 +394,17 @@ fbs_status fbs__line_range(fbs_ctx *ctx, double df, size_t n_lines, double fmin,
 {
     if (!isfinite(fmin) || !isfinite(fmax) || fmin < 0.0 || (fmax > 0.0 && fmax < fmin))
         return fbs_ctx_fail(ctx, FBS_ERR_ARG, "frequency range %g .. %g Hz is not valid", fmin, fmax);
-    if (n_lines < 2 || fmin / df > (double)(n_lines - 1) + 0.5)
+    /* line numbers as doubles until they are known to be in range (no
+     * float-to-size conversion of a huge fmin / df) */
+    double lo = ceil(fmin / df - 1e-9), hi = n_lines ? (double)(n_lines - 1) : 0.0;
+    if (lo < 1.0)
+        lo = 1.0;
+    if (fmax > 0.0 && floor(fmax / df + 1e-9) < hi)
+        hi = floor(fmax / df + 1e-9);
+    if (n_lines < 2 || lo > hi)
         return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "no frequency line in %g .. %g Hz (line spacing %g Hz, up to %g Hz)",
                             fmin, fmax, df, n_lines ? (double)(n_lines - 1) * df : 0.0);
-    size_t lo = (size_t)ceil(fmin / df - 1e-9), hi = n_lines - 1;
-    if (lo < 1)
-        lo = 1;
-    if (fmax > 0.0 && floor(fmax / df + 1e-9) < (double)hi)
-        hi = (size_t)floor(fmax / df + 1e-9);
-    if (lo > hi)
-        return fbs_ctx_fail(ctx, FBS_ERR_RANGE, "no frequency line in %g .. %g Hz (line spacing %g Hz, up to %g Hz)",
-                            fmin, fmax, df, (double)(n_lines - 1) * df);
-    *k0 = lo;
-    *n_k = hi - lo + 1;
+    *k0 = (size_t)lo;
+    *n_k = (size_t)hi - (size_t)lo + 1;
     return FBS_OK;
 }

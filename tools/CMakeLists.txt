@@ -9,7 +9,7 @@ target_link_libraries(fbs_plot PUBLIC PkgConfig::CAIRO fbs::frf ${MATH_LIBRARY})
 set(FBS_RUN_SOURCES ydoc.c project.c run_util.c report.c)
 add_executable(fbs fbs.c cli.c ${FBS_TOOL_SOURCES} ${FBS_RUN_SOURCES})
 target_include_directories(fbs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CSV_INCLUDE_DIR})
-target_link_libraries(fbs PRIVATE fbs_plot fbs::frf PkgConfig::YAML ${CSV_LIBRARY} OpenSSL::Crypto
+target_link_libraries(fbs PRIVATE fbs_plot fbs::frf fbs_internal PkgConfig::YAML ${CSV_LIBRARY} OpenSSL::Crypto
                       ${FBS_HDF5_TARGET} ${MATH_LIBRARY})
 foreach(lib acquire lmfbs)
   if(TARGET fbs::${lib})

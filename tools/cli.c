@@ -1,6 +1,7 @@
 #include "cli.h"
 #include "fbs/model.h"
 #include "fbs/synth.h"
+#include "fbs_internal.h"
 
 #include <errno.h>
 #include <math.h>
@@ -10,31 +11,12 @@
 #include <string.h>
 #include <unistd.h>
 
-/* Length of the valid UTF-8 sequence at s (1..4), 0 when s does not start
- * one (overlong forms, surrogates and code points past U+10FFFF refused). */
-static size_t utf8_len(const unsigned char *s)
-{
-    unsigned c = s[0];
-    size_t n = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
-    if (n <= 1)
-        return n;
-    unsigned cp = c & (0x7F >> n);
-    for (size_t i = 1; i < n; i++) {
-        if ((s[i] & 0xC0) != 0x80)
-            return 0;
-        cp = (cp << 6) | (s[i] & 0x3F);
-    }
-    static const unsigned min_cp[5] = {0, 0, 0x80, 0x800, 0x10000};
-    if (cp < min_cp[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF))
-        return 0;
-    return n;
-}
-
 void fbs_cli_put_clean(FILE *f, const char *text)
 {
     const unsigned char *s = (const unsigned char *)text;
+    size_t left = strlen(text);
     while (*s) {
-        size_t n = utf8_len(s);
+        size_t n = *s < 0x80 ? 1 : fbs__utf8_seq_len(s, left);
         if (n == 1 && (*s >= 0x20 || *s == '\n' || *s == '\t') && *s != 0x7F) {
             fputc(*s, f);
         } else if (n > 1) {
@@ -44,6 +26,7 @@ void fbs_cli_put_clean(FILE *f, const char *text)
             n = 1;
         }
         s += n;
+        left -= n;
     }
 }
 

@@ -106,10 +106,9 @@ typedef struct {
 static int table_double(const parse_state *p, const char *s, double *out)
 {
     char buf[64];
-    const char *comma = p->decimal_comma ? strchr(s, ',') : NULL;
-    if (comma && !strchr(s, '.') && !strchr(comma + 1, ',') && strlen(s) < sizeof buf) {
+    if (p->decimal_comma && strlen(s) < sizeof buf) { /* a copy: messages quote the field as written */
         snprintf(buf, sizeof buf, "%s", s);
-        buf[comma - s] = '.';
+        fbs__decimal_comma_to_point(buf);
         s = buf;
     }
     return fbs__parse_double(s, out);

@@ -66,5 +66,13 @@ void fbs__buf_free(fbs__buf *b);
 /* Number parsing: whole string must be a finite number. */
 bool fbs__parse_double(const char *s, double *out);
 bool fbs__parse_size(const char *s, size_t *out);
+/* A number written with a decimal comma (one ',' and no '.') gets a
+ * decimal point instead, in place; other text is left as it is. */
+void fbs__decimal_comma_to_point(char *s);
+
+/* Length (2..4) of the valid UTF-8 multi-byte sequence at s within avail
+ * bytes; 0 when s does not start one (overlong forms, surrogates, code
+ * points past U+10FFFF, truncated sequences) or s[0] is ASCII. */
+size_t fbs__utf8_seq_len(const unsigned char *s, size_t avail);
 
 #endif

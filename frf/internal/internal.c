@@ -135,3 +135,26 @@ bool fbs__parse_size(const char *s, size_t *out)
     *out = (size_t)v;
     return true;
 }
+
+void fbs__decimal_comma_to_point(char *s)
+{
+    char *comma = strchr(s, ',');
+    if (comma && !strchr(s, '.') && !strchr(comma + 1, ','))
+        *comma = '.';
+}
+
+size_t fbs__utf8_seq_len(const unsigned char *s, size_t avail)
+{
+    unsigned c = s[0];
+    size_t k = c >= 0xf0 && c < 0xf5 ? 4 : c >= 0xe0 && c < 0xf0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
+    if (k == 0 || k > avail)
+        return 0;
+    for (size_t j = 1; j < k; j++)
+        if ((s[j] & 0xc0) != 0x80)
+            return 0;
+    if (k == 3 && ((c == 0xe0 && s[1] < 0xa0) || (c == 0xed && s[1] >= 0xa0)))
+        return 0;
+    if (k == 4 && ((c == 0xf0 && s[1] < 0x90) || (c == 0xf4 && s[1] >= 0x90)))
+        return 0;
+    return k;
+}

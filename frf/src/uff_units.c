@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fbs_internal.h"
 #include "uff_internal.h"
 
 #define G0 9.80665
@@ -317,15 +318,8 @@ void fbs__uff_text(const unsigned char *s, size_t len, char *out, size_t cap)
             i++;
             continue;
         }
-        size_t k = c >= 0xf0 && c < 0xf5 ? 4 : c >= 0xe0 ? 3 : c >= 0xc2 && c < 0xe0 ? 2 : 0;
-        int valid = k > 0 && i + k <= len;
-        for (size_t j = 1; valid && j < k; j++)
-            valid = (s[i + j] & 0xc0) == 0x80;
-        if (valid && k == 3 && ((c == 0xe0 && s[i + 1] < 0xa0) || (c == 0xed && s[i + 1] >= 0xa0)))
-            valid = 0;
-        if (valid && k == 4 && ((c == 0xf0 && s[i + 1] < 0x90) || (c == 0xf4 && s[i + 1] >= 0x90)))
-            valid = 0;
-        if (valid) {
+        size_t k = fbs__utf8_seq_len(s + i, len - i);
+        if (k) {
             if (o + k >= cap)
                 break;
             memcpy(out + o, s + i, k);

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "exposure_internal.h"
+#include "fbs_internal.h"
 
 static char *trim(char *s)
 {
@@ -40,9 +41,8 @@ size_t fbs__csv_split(char *line, char **fields, size_t max, bool *more)
             *end = '\0';
         if (n < max) {
             fields[n] = trim(p);
-            char *comma = semi ? strchr(fields[n], ',') : NULL;
-            if (comma && !strchr(fields[n], '.') && !strchr(comma + 1, ','))
-                *comma = '.';
+            if (semi)
+                fbs__decimal_comma_to_point(fields[n]);
         } else
             *more = true;
         n++;

@@ -1319,17 +1319,16 @@ static fbs_status store_diagnostics(fbs_ctx *ctx, fbs_frfset *res, const line_ou
     /* the inverse actually applied: all of M for LU, the retained part for
      * the regularised ones */
     size_t n_ill = 0, worst = 0;
+    double cw = 0.0;
     for (size_t k = 0; k < n_f; k++) {
         double c = o->inverse == FBS_INVERSE_LU ? lo[k].cond : lo[k].cond_ret;
-        if (c > FBS_COUPLING_COND_WARN) {
-            double cw = o->inverse == FBS_INVERSE_LU ? lo[worst].cond : lo[worst].cond_ret;
-            if (n_ill++ == 0 || c > cw)
-                worst = k;
+        if (c > FBS_COUPLING_COND_WARN && (n_ill++ == 0 || c > cw)) {
+            worst = k;
+            cw = c;
         }
     }
     if (n_ill) {
         const double *fr = fbs_frfset_freq_const(res);
-        double cw = o->inverse == FBS_INVERSE_LU ? lo[worst].cond : lo[worst].cond_ret;
         fbs_ctx_log(ctx,
                     "warning: the interface matrix B_u Y B_f^T%s%s is ill-conditioned at %zu of %zu lines "
                     "(condition number up to %.3g at %g Hz): about %.0f of 16 digits are lost there; check for "

@@ -9,6 +9,19 @@
 #define FS 1024.0
 #define NPER 512
 
+/* The channel table of shaker_frames(): two shakers, two accelerometers
+ * in g (b upside down), a tacho ignored. */
+static fbs_status shaker_table(fbs_ctx *ctx, const char *name, fbs_channel_table **out)
+{
+    const char *tp = acq_path(name);
+    if (acq_write_text(tp, "channel,name,role,dof,sensitivity,unit,full_scale_v\n"
+                           "1,shaker A,force,a:z,2.25,N,\n2,shaker B,force,b:z,2.25,N,\n"
+                           "3,acc a,response,a:z,100,g,\n4,acc b,response,b:-z,100,g,\n"
+                           "5,tacho,ignore,,,,\n") != 0)
+        return fbs_ctx_fail(ctx, FBS_ERR_IO, "%s: cannot write", tp);
+    return fbs_channel_table_load(ctx, tp, out);
+}
+
 /* Volts: forces at DoF 0 and 1 (channels 1, 2: 2.25 mV/N), responses of
  * DoF 0 (channel 3, 100 mV/g) and DoF 1 (channel 4, 100 mV/g, mounted
  * upside down), and a spare channel. */
@@ -41,13 +54,8 @@ FBS_TEST(random_two_shakers_match_truth)
     fbs_ctx *ctx;
     REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
     sim_system sys = sim_two_dof(FS, 40.0, 0.03, 110.0, 0.03);
-    const char *tp = acq_path("shaker.csv");
-    REQUIRE(acq_write_text(tp, "channel,name,role,dof,sensitivity,unit,full_scale_v\n"
-                               "1,shaker A,force,a:z,2.25,N,\n2,shaker B,force,b:z,2.25,N,\n"
-                               "3,acc a,response,a:z,100,g,\n4,acc b,response,b:-z,100,g,\n"
-                               "5,tacho,ignore,,,,\n") == 0);
     fbs_channel_table *t = NULL;
-    REQUIRE_OK(ctx, fbs_channel_table_load(ctx, tp, &t));
+    REQUIRE_OK(ctx, shaker_table(ctx, "shaker.csv", &t));
     sim_rng rng = {3, 0, 0};
     size_t n = 12 * NPER;
     fbs_recording *recs[3] = {0};
@@ -121,13 +129,8 @@ FBS_TEST(random_correlated_references_warn)
     fbs_ctx *ctx;
     REQUIRE(fbs_ctx_create(&ctx) == FBS_OK);
     sim_system sys = sim_two_dof(FS, 40.0, 0.03, 110.0, 0.03);
-    const char *tp = acq_path("corr.csv");
-    REQUIRE(acq_write_text(tp, "channel,name,role,dof,sensitivity,unit,full_scale_v\n"
-                               "1,shaker A,force,a:z,2.25,N,\n2,shaker B,force,b:z,2.25,N,\n"
-                               "3,acc a,response,a:z,100,g,\n4,acc b,response,b:-z,100,g,\n"
-                               "5,tacho,ignore,,,,\n") == 0);
     fbs_channel_table *t = NULL;
-    REQUIRE_OK(ctx, fbs_channel_table_load(ctx, tp, &t));
+    REQUIRE_OK(ctx, shaker_table(ctx, "corr.csv", &t));
     sim_rng rng = {5, 0, 0};
     size_t n = 24 * NPER;
     fbs_welch_options o;
